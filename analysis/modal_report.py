@@ -1,0 +1,108 @@
+"""`mrgear modal`: frequency tables, the paper comparison and mode-shape figure."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import sympy as sp
+
+from sim.model import load_generated
+from sim.parameters import ModelParameters
+
+from . import modal
+from .output import atomic_output_dir, markdown_table, write_csv
+from .paper_data import PAPER_DIR, load_printed
+from .plotting import plt, save
+
+
+def derived_symbolic(model_name: str, key: str) -> sp.Matrix:
+    mod = load_generated(model_name)
+    return sp.Matrix([[sp.sympify(c, locals={}) for c in row] for row in mod.SYMBOLIC[key]]).subs(
+        {s: sp.Symbol(str(s), real=True) for row in mod.SYMBOLIC[key] for c in row for s in sp.sympify(c).free_symbols}
+    )
+
+
+def paper_comparison_rows(params: ModelParameters, modes: modal.Modes):
+    """(mode, published, printed-matrix, derived, label), each column sorted ascending."""
+    printed = load_printed(params.model)
+    published = np.sort(printed.published_frequencies)
+    printed_w = modal.printed_matrix_frequencies(printed, params.values)
+    return [
+        (i + 1, published[i], printed_w[i], modes.omega[i], modes.labels[i])
+        for i in range(len(modes.omega))
+    ]
+
+
+def _fmt_complex(w: complex) -> str:
+    return f"{w.real:.4f} {'+' if w.imag >= 0 else '-'} {abs(w.imag):.4f}j" if abs(w.imag) > 1e-9 else f"{w.real:.4f}"
+
+
+def plot_mode_shapes(modes: modal.Modes, labels: tuple[str, ...], path: Path) -> None:
+    n = len(modes.omega)
+    cols = 5
+    rows = int(np.ceil(n / cols))
+    fig, axes = plt.subplots(rows, cols, figsize=(3.2 * cols, 3.0 * rows), sharey=True, squeeze=False)
+    for j, ax in enumerate(axes.flat):
+        if j >= n:
+            ax.axis("off")
+            continue
+        shape = modes.shapes[:, j] / np.max(np.abs(modes.shapes[:, j]))
+        ax.bar(range(len(shape)), shape, color=["tab:red" if v < 0 else "tab:blue" for v in shape])
+        ax.set_xticks(range(len(shape)), labels, rotation=90, fontsize=7)
+        ax.axhline(0, color="k", lw=0.5)
+        ax.set_title(f"mode {j + 1}: {modes.omega[j]:.2f} rad/s\n({modes.hz[j]:.2f} Hz) {modes.labels[j]}", fontsize=8)
+    axes[0, 0].set_ylabel("normalised amplitude [-]")
+    fig.suptitle("Undamped mode shapes (derived model), normalised to max |entry| = 1")
+    save(fig, path)
+
+
+def run(params: ModelParameters, out: Path, viscous: float | None = None) -> dict:
+    """Write ``out/`` (results/modal): CSV and Markdown tables and the mode-shape figure."""
+    model = params.numeric()
+    modes = modal.natural_frequencies(model)
+    damped = modal.damped_modes(model, params, viscous=viscous)
+    summary = {"omega_rad_s": modes.omega.tolist(), "labels": modes.labels}
+    with atomic_output_dir(out) as tmp:
+        write_csv(tmp / "frequencies.csv", ["mode", "omega_rad_s", "freq_hz", "dominant"],
+                  [(i + 1, w, w / (2 * np.pi), lab) for i, (w, lab) in enumerate(zip(modes.omega, modes.labels))])
+        write_csv(tmp / "mode_shapes.csv", ["coordinate"] + [f"mode{j + 1}" for j in range(model.n)],
+                  [(c, *modes.shapes[i]) for i, c in enumerate(model.coordinates)])
+        c_note = f"{viscous:g} N s/m" if viscous is not None else f"c0a = {params.damper.c0a:g} N s/m"
+        write_csv(tmp / "damped_modes.csv", ["pole_real", "pole_imag", "omega_n_rad_s", "zeta"],
+                  [(p.real, p.imag, w, z) for p, w, z in zip(damped.poles, damped.omega, damped.zeta)])
+        plot_mode_shapes(modes, model.coordinate_labels, tmp / "mode_shapes.png")
+        md = [f"# Modal analysis of `{params.model}`", "",
+              f"Parameters: `{params.source}`.", "",
+              "## Undamped natural frequencies (derived model)", "",
+              markdown_table(["mode", "omega [rad/s]", "f [Hz]", "dominant coordinates"],
+                             [(i + 1, f"{w:.4f}", f"{w / (2 * np.pi):.4f}", lab)
+                              for i, (w, lab) in enumerate(zip(modes.omega, modes.labels))]),
+              f"## Damped modes (MR dampers as viscous, c = scaling x {c_note})", "",
+              markdown_table(["pole [1/s]", "omega_n [rad/s]", "zeta [-]"],
+                             [(_fmt_complex(p), f"{w:.4f}", f"{z:.4f}")
+                              for p, w, z in zip(damped.poles, damped.omega, damped.zeta) if p.imag >= 0])]
+        if (PAPER_DIR / f"{params.model}.toml").is_file():
+            rows = paper_comparison_rows(params, modes)
+            write_csv(tmp / "paper_comparison.csv",
+                      ["mode", "published_rad_s", "printed_matrix_rad_s", "derived_rad_s", "dominant"], rows)
+            md += ["## Paper comparison (SPEC §2.3-2.4)", "",
+                   "Columns sorted ascending. *Printed matrix*: eigenvalues of the stiffness matrix exactly "
+                   "as the appendix prints it (non-symmetric, so a complex pair appears). *Derived*: "
+                   "Lagrange's equation on the energies.", "",
+                   markdown_table(["mode", "published [rad/s]", "printed matrix [rad/s]", "derived [rad/s]", "derived mode"],
+                                  [(m, f"{p:.4f}", _fmt_complex(pm), f"{d:.4f}", lab) for m, p, pm, d, lab in rows])]
+            printed = load_printed(params.model)
+            diffs = modal.stiffness_differences(printed, derived_symbolic(params.model, "stiffness"), model.coordinates)
+            diff_rows = [(f"K[{d.row + 1},{d.col + 1}]", model.coordinates[d.row], model.coordinates[d.col],
+                          str(d.printed), str(sp.factor(d.derived)), d.equation) for d in diffs]
+            write_csv(tmp / "stiffness_differences.csv",
+                      ["entry", "row_coordinate", "col_coordinate", "printed", "derived", "equation"], diff_rows)
+            md += ["## Where the printed stiffness matrix differs from the derived one", "",
+                   "Row i of K is the stiffness part of the equation of motion of coordinate i, so each "
+                   "entry traces to one of eqs (10)-(19) (SPEC §2.3).", "",
+                   markdown_table(["entry", "row", "column", "printed", "derived", "equation"], diff_rows)]
+            summary["paper_comparison"] = [[m, p, [pm.real, pm.imag], d] for m, p, pm, d, _ in rows]
+            summary["stiffness_differences"] = [r[0] for r in diff_rows]
+        (tmp / "modal.md").write_text("\n".join(md))
+    return summary

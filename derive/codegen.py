@@ -1,0 +1,197 @@
+"""Emit generated numeric modules from a derived model.
+
+The output follows ANDES' habits:
+
+* a header naming the generator, the source hash and the SymPy version, and
+  saying "do not edit";
+* symbols sorted and common subexpressions eliminated so output is
+  byte-for-byte deterministic;
+* a file is written only when its content changes (:func:`write_if_changed`);
+* :func:`stale_models` tells which generated files no longer match their source
+  (a test fails on it).
+
+Generated functions take the parameter values at call time as a mapping
+``p[name] -> float``, so numeric edits need no regeneration.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass
+from pathlib import Path
+
+import sympy as sp
+
+from .description import ModelDescription, load_model, shipped_models
+from .lagrange import DerivedModel, derive
+
+GENERATED_DIR = Path(__file__).resolve().parent.parent / "generated"
+_GENERATOR_FILES = ("description.py", "lagrange.py", "codegen.py")
+
+#: (function name, DerivedModel attribute, docstring) of every emitted matrix.
+MATRICES = (
+    ("mass_matrix", "mass", "Mass matrix M (n x n)."),
+    ("damping_matrix", "damping", "Viscous damping matrix C (n x n), MR dampers excluded."),
+    ("stiffness_matrix", "stiffness", "Stiffness matrix K (n x n)."),
+    ("force_input_matrix", "force_input", "B_F (n x forces): force element forces -> generalized forces."),
+    ("ground_displacement_input_matrix", "ground_displacement_input", "B_g (n x inputs): runway displacement -> generalized forces."),
+    ("ground_velocity_input_matrix", "ground_velocity_input", "B_gd (n x inputs): runway velocity -> generalized forces."),
+    ("point_displacement_matrix", "point_displacement", "P (points x n): point displacements = P q."),
+    ("stroke_matrix", "stroke", "S (forces x n): strokes s = S q (extension positive, SPEC §3)."),
+    ("top_point_matrix", "top_point", "A (forces x n): displacement of each force element's top point = A q."),
+)
+
+
+def source_hash(desc: ModelDescription) -> str:
+    """SHA-256 over the model description and the generator's own source."""
+    h = hashlib.sha256(desc.source.read_bytes())
+    for name in _GENERATOR_FILES:
+        h.update((Path(__file__).parent / name).read_bytes())
+    return h.hexdigest()
+
+
+def _matrix_function(name: str, doc: str, mat: sp.Matrix) -> str:
+    rows, cols = mat.shape
+    entries = [(i, j, mat[i, j]) for i in range(rows) for j in range(cols) if mat[i, j] != 0]
+    used = sorted({str(s) for _, _, e in entries for s in e.free_symbols})
+    # cse with a private prefix so temporaries never collide with parameter names.
+    temps, reduced = sp.cse([e for _, _, e in entries], symbols=sp.numbered_symbols("_t"), order="canonical")
+    lines = [f"def {name}(p: Mapping[str, float]) -> np.ndarray:", f'    """{doc}"""']
+    lines += [f'    {s} = p["{s}"]' for s in used]
+    lines += [f"    {sym} = {sp.pycode(expr)}" for sym, expr in temps]
+    lines.append(f"    out = np.zeros(({rows}, {cols}))")
+    for (i, j, _), expr in zip(entries, reduced):
+        lines.append(f"    out[{i}, {j}] = {sp.pycode(expr)}")
+    lines.append("    return out")
+    return "\n".join(lines) + "\n"
+
+
+def render_module(model: DerivedModel) -> str:
+    """The text of ``generated/<model>.py``."""
+    desc = model.description
+    parameters = sorted(desc.parameters, key=lambda p: p.name)
+    head = [
+        f'"""Numeric model "{desc.name}": {desc.title}.',
+        "",
+        "GENERATED FILE - DO NOT EDIT.  Regenerate with `make derive` (`mrgear derive`).",
+        f"Generator:   mrgear derive/codegen.py",
+        f"Source:      derive/models/{desc.source.name}",
+        f"Source hash: {source_hash(desc)}",
+        f"SymPy:       {sp.__version__}",
+        '"""',
+        "",
+        "from collections.abc import Mapping",
+        "",
+        "import numpy as np",
+        "",
+        f'MODEL_NAME = "{desc.name}"',
+        f'SOURCE_SHA256 = "{source_hash(desc)}"',
+        f'SYMPY_VERSION = "{sp.__version__}"',
+        f"COORDINATES = {tuple(c.name for c in desc.coordinates)!r}",
+        f"COORDINATE_LABELS = {tuple(c.label for c in desc.coordinates)!r}",
+        f"COORDINATE_UNITS = {tuple(c.unit for c in desc.coordinates)!r}",
+        f"INPUTS = {tuple(i.name for i in desc.inputs)!r}",
+        f"INPUT_LABELS = {tuple(i.label for i in desc.inputs)!r}",
+        f"POINTS = {tuple(p.name for p in desc.points)!r}",
+        f"FORCES = {tuple(f.name for f in desc.forces)!r}",
+        f"FORCE_LABELS = {tuple(f.label for f in desc.forces)!r}",
+        "#: (name, group, kind, unit) of every parameter, sorted by name.",
+        "PARAMETERS = (",
+        *[f"    {(p.name, p.group, p.kind, p.unit)!r}," for p in parameters],
+        ")",
+        "",
+    ]
+    body = [_matrix_function(fn, doc, getattr(model, attr)) for fn, attr, doc in MATRICES]
+    symbolic = ["#: M, C, K as SymPy strings (sympify them), for symbolic comparisons.", "SYMBOLIC = {"]
+    for key in ("mass", "damping", "stiffness"):
+        mat = getattr(model, key)
+        symbolic.append(f'    "{key}": (')
+        symbolic += [f"        {tuple(str(mat[i, j]) for j in range(mat.cols))!r}," for i in range(mat.rows)]
+        symbolic.append("    ),")
+    symbolic += ["}", "", ""]
+    tail = symbolic + [
+        "def matrices(p: Mapping[str, float]) -> dict[str, np.ndarray]:",
+        '    """All matrices above, keyed by function name without "_matrix"."""',
+        "    return {",
+        *[f'        "{fn.removesuffix("_matrix")}": {fn}(p),' for fn, _, _ in MATRICES],
+        "    }",
+        "",
+    ]
+    return "\n".join(head) + "\n\n" + "\n\n".join(body) + "\n\n" + "\n".join(tail)
+
+
+def render_equations(model: DerivedModel) -> str:
+    """``generated/<model>_equations.md``: one equation per coordinate, in LaTeX."""
+    desc = model.description
+    names = {sp.Symbol(p.name, real=True): p.latex for p in desc.parameters}
+    for c, q, qd, qdd in zip(desc.coordinates, model.q, model.qd, model.qdd):
+        names[q] = c.latex
+        names[qd] = rf"\dot{{{c.latex}}}"
+        names[qdd] = rf"\ddot{{{c.latex}}}"
+    for i, g, gd in zip(desc.inputs, model.xg, model.xgd):
+        names[g] = i.latex
+        names[gd] = rf"\dot{{{i.latex}}}"
+    for f, F in zip(desc.forces, model.forces):
+        names[F] = f.latex
+    lines = [
+        f"# Equations of motion of `{desc.name}`",
+        "",
+        f"{desc.title}. GENERATED FILE - DO NOT EDIT (`make derive`).",
+        f"Source hash `{source_hash(desc)}`, SymPy {sp.__version__}.",
+        "",
+        "Derived by Lagrange's equation (paper eq. 9) from the energies of",
+        f"`derive/models/{desc.source.name}`; generalized forces of the force elements by virtual work.",
+        "",
+    ]
+    for c, eq in zip(desc.coordinates, model.equations):
+        lhs = sp.collect(eq.lhs, model.qdd + model.qd + model.q)
+        lines += [
+            f"**{c.label}** (`{c.name}`)",
+            "",
+            "$$" + sp.latex(lhs, symbol_names=names) + " = " + sp.latex(eq.rhs, symbol_names=names) + "$$",
+            "",
+        ]
+    return "\n".join(lines)
+
+
+def write_if_changed(path: Path, text: str) -> bool:
+    """Write ``text`` to ``path`` only if it differs; return whether it was written."""
+    if path.is_file() and path.read_text() == text:
+        return False
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    tmp.write_text(text)
+    tmp.replace(path)  # atomic: a reader never sees half a module
+    return True
+
+
+@dataclass(frozen=True)
+class GeneratedFiles:
+    module: Path
+    equations: Path
+
+
+def generated_paths(name: str, out_dir: Path = GENERATED_DIR) -> GeneratedFiles:
+    return GeneratedFiles(out_dir / f"{name}.py", out_dir / f"{name}_equations.md")
+
+
+def generate(name: str, out_dir: Path = GENERATED_DIR) -> list[Path]:
+    """Derive model ``name`` and write its generated files; return those rewritten."""
+    model = derive(load_model(name))
+    paths = generated_paths(name, out_dir)
+    written = []
+    if write_if_changed(paths.module, render_module(model)):
+        written.append(paths.module)
+    if write_if_changed(paths.equations, render_equations(model)):
+        written.append(paths.equations)
+    return written
+
+
+def stale_models(out_dir: Path = GENERATED_DIR) -> list[str]:
+    """Shipped models whose generated module is missing or records another source hash."""
+    stale = []
+    for name in shipped_models():
+        module = generated_paths(name, out_dir).module
+        expected = f'SOURCE_SHA256 = "{source_hash(load_model(name))}"'
+        if not module.is_file() or expected not in module.read_text():
+            stale.append(name)
+    return stale

@@ -1,0 +1,151 @@
+"""Energies and Lagrange's equation for a model description.
+
+Given a :class:`~derive.description.ModelDescription`, build
+
+* kinetic energy ``T = 1/2 sum_i I_i qdot_i^2``,
+* potential energy ``V = 1/2 sum_springs k (end1 - end2)^2``,
+* Rayleigh dissipation ``D = 1/2 sum_dampers c (d/dt(end1 - end2))^2``,
+
+apply the paper's eq. (9),
+
+    d/dt dT/dqdot_i - dT/dq_i + dV/dq_i + dD/dqdot_i = Q_i,
+
+with the generalized forces of the force elements from virtual work
+(``Q = -F ds/dq`` for stroke ``s = top - bottom``, SPEC §3), and read off the
+linear structure
+
+    M qddot + C qdot + K q = B_F F + B_g x_g + B_gd x_g'.
+
+Everything is symbolic in the parameters; numbers come later, at call time.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import sympy as sp
+
+from .description import ModelDescription
+
+
+@dataclass(frozen=True)
+class DerivedModel:
+    """The symbolic result of a derivation.
+
+    Attributes
+    ----------
+    equations : list of sympy.Eq
+        One equation of motion per coordinate, ``lhs = Q`` with ``lhs`` the
+        left side of eq. (9) and ``Q`` the generalized force of the force elements.
+    q, qd, qdd, xg, xgd, forces : list of sympy.Symbol
+        Plain symbols that stand for the coordinates, their rates, their
+        accelerations, the runway displacements and velocities and the force
+        element forces inside the matrices.
+    """
+
+    description: ModelDescription
+    T: sp.Expr
+    V: sp.Expr
+    D: sp.Expr
+    equations: list
+    q: list
+    qd: list
+    qdd: list
+    xg: list
+    xgd: list
+    forces: list
+    mass: sp.Matrix
+    damping: sp.Matrix
+    stiffness: sp.Matrix
+    force_input: sp.Matrix
+    ground_displacement_input: sp.Matrix
+    ground_velocity_input: sp.Matrix
+    point_displacement: sp.Matrix
+    stroke: sp.Matrix
+    top_point: sp.Matrix
+
+
+def derive(desc: ModelDescription) -> DerivedModel:
+    """Derive the equations of motion and linear matrices of a model."""
+    t = sp.Symbol("t", real=True)
+    par = {p.name: sp.Symbol(p.name, real=True) for p in desc.parameters}
+    q_fun = [sp.Function(c.name, real=True)(t) for c in desc.coordinates]
+    g_fun = [sp.Function(i.name, real=True)(t) for i in desc.inputs]
+    forces = [sp.Symbol(f"F_{f.name}", real=True) for f in desc.forces]
+
+    # Express every endpoint as a function of time.
+    coord_sym = {c.name: sp.Symbol(c.name, real=True) for c in desc.coordinates}
+    to_time = {coord_sym[c.name]: qf for c, qf in zip(desc.coordinates, q_fun)}
+    endpoint = {c.name: qf for c, qf in zip(desc.coordinates, q_fun)}
+    endpoint |= {i.name: gf for i, gf in zip(desc.inputs, g_fun)}
+    endpoint |= {p.name: p.expr.subs(to_time) for p in desc.points}
+
+    T = sum(sp.Rational(1, 2) * par[c.inertia] * qf.diff(t) ** 2 for c, qf in zip(desc.coordinates, q_fun))
+    V = sum(sp.Rational(1, 2) * par[s.coefficient] * (endpoint[s.ends[0]] - endpoint[s.ends[1]]) ** 2 for s in desc.springs)
+    D = sum(
+        sp.Rational(1, 2) * par[d.coefficient] * (endpoint[d.ends[0]] - endpoint[d.ends[1]]).diff(t) ** 2
+        for d in desc.dampers
+    )
+    strokes = [endpoint[f.top] - endpoint[f.bottom] for f in desc.forces]
+
+    # Plain symbols for q, q', q'', xg, xg' so that jacobians are ordinary derivatives.
+    q = [sp.Symbol(c.name, real=True) for c in desc.coordinates]
+    qd = [sp.Symbol(f"{c.name}_d", real=True) for c in desc.coordinates]
+    qdd = [sp.Symbol(f"{c.name}_dd", real=True) for c in desc.coordinates]
+    xg = [sp.Symbol(i.name, real=True) for i in desc.inputs]
+    xgd = [sp.Symbol(f"{i.name}_d", real=True) for i in desc.inputs]
+    plain = {}
+    for f, s0, s1, s2 in zip(q_fun, q, qd, qdd):
+        plain[f.diff(t, 2)] = s2
+        plain[f.diff(t)] = s1
+    for f, s0, s1 in zip(g_fun, xg, xgd):
+        plain[f.diff(t)] = s1
+
+    def to_plain(expr: sp.Expr) -> sp.Expr:
+        # Derivatives first (highest order first), then the functions themselves.
+        expr = expr.subs(plain)
+        return expr.subs(dict(zip(q_fun, q))).subs(dict(zip(g_fun, xg)))
+
+    equations = []
+    lhs_list = []
+    for qf in q_fun:
+        lhs = (T.diff(qf.diff(t))).diff(t) - T.diff(qf) + V.diff(qf) + D.diff(qf.diff(t))
+        # Virtual work of the force elements: delta W = -F delta s.
+        Q = sum(-F * s.diff(qf) for F, s in zip(forces, strokes))
+        lhs_p, Q_p = sp.expand(to_plain(lhs)), sp.expand(to_plain(Q))
+        equations.append(sp.Eq(lhs_p, Q_p))
+        lhs_list.append(lhs_p - Q_p)
+
+    residual = sp.Matrix(lhs_list)
+    mass = residual.jacobian(qdd)
+    damping = residual.jacobian(qd)
+    stiffness = residual.jacobian(q)
+    force_input = -residual.jacobian(forces)
+    ground_displacement_input = -residual.jacobian(xg) if xg else sp.zeros(len(q), 0)
+    ground_velocity_input = -residual.jacobian(xgd) if xgd else sp.zeros(len(q), 0)
+
+    # The model is linear by construction; prove it rather than assume it.
+    rebuilt = (
+        mass * sp.Matrix(qdd) + damping * sp.Matrix(qd) + stiffness * sp.Matrix(q)
+        - force_input * sp.Matrix(forces)
+        - ground_displacement_input * sp.Matrix(xg) - ground_velocity_input * sp.Matrix(xgd)
+    )
+    if sp.expand(rebuilt - residual) != sp.zeros(len(q), 1):
+        raise ValueError(f"model '{desc.name}': equations of motion are not linear in the states")
+
+    points_plain = [to_plain(endpoint[p.name]) for p in desc.points]
+    point_displacement = sp.Matrix(points_plain).jacobian(q) if points_plain else sp.zeros(0, len(q))
+    strokes_plain = sp.Matrix([to_plain(s) for s in strokes])
+    tops_plain = sp.Matrix([to_plain(endpoint[f.top]) for f in desc.forces])
+    for name, mat in (("stroke", strokes_plain), ("top point", tops_plain)):
+        if any(sym in mat.free_symbols for sym in xg):
+            raise ValueError(f"model '{desc.name}': a force element's {name} depends on a runway input")
+
+    return DerivedModel(
+        description=desc, T=to_plain(T), V=to_plain(V), D=to_plain(D), equations=equations,
+        q=q, qd=qd, qdd=qdd, xg=xg, xgd=xgd, forces=forces,
+        mass=mass, damping=damping, stiffness=stiffness, force_input=force_input,
+        ground_displacement_input=ground_displacement_input, ground_velocity_input=ground_velocity_input,
+        point_displacement=point_displacement,
+        stroke=strokes_plain.jacobian(q), top_point=tops_plain.jacobian(q),
+    )

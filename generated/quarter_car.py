@@ -1,0 +1,146 @@
+"""Numeric model "quarter_car": 2-DOF quarter car with an MR damper.
+
+GENERATED FILE - DO NOT EDIT.  Regenerate with `make derive` (`mrgear derive`).
+Generator:   mrgear derive/codegen.py
+Source:      derive/models/quarter_car.toml
+Source hash: 68e5cb6d20f05ab92b636506ef26c1697f6d6242f65754840051640004fcf8a0
+SymPy:       1.14.0
+"""
+
+from collections.abc import Mapping
+
+import numpy as np
+
+MODEL_NAME = "quarter_car"
+SOURCE_SHA256 = "68e5cb6d20f05ab92b636506ef26c1697f6d6242f65754840051640004fcf8a0"
+SYMPY_VERSION = "1.14.0"
+COORDINATES = ('zs', 'zu')
+COORDINATE_LABELS = ('body', 'wheel')
+COORDINATE_UNITS = ('m', 'm')
+INPUTS = ('zr',)
+INPUT_LABELS = ('road',)
+POINTS = ()
+FORCES = ('mr',)
+FORCE_LABELS = ('MR damper',)
+#: (name, group, kind, unit) of every parameter, sorted by name.
+PARAMETERS = (
+    ('cs', 'suspension', 'damping', 'N s/m'),
+    ('ct', 'wheel', 'damping', 'N s/m'),
+    ('ks', 'suspension', 'stiffness', 'N/m'),
+    ('kt', 'wheel', 'stiffness', 'N/m'),
+    ('ms', 'body', 'mass', 'kg'),
+    ('mu', 'wheel', 'mass', 'kg'),
+)
+
+
+def mass_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """Mass matrix M (n x n)."""
+    ms = p["ms"]
+    mu = p["mu"]
+    out = np.zeros((2, 2))
+    out[0, 0] = ms
+    out[1, 1] = mu
+    return out
+
+
+def damping_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """Viscous damping matrix C (n x n), MR dampers excluded."""
+    cs = p["cs"]
+    ct = p["ct"]
+    _t0 = -cs
+    out = np.zeros((2, 2))
+    out[0, 0] = cs
+    out[0, 1] = _t0
+    out[1, 0] = _t0
+    out[1, 1] = cs + ct
+    return out
+
+
+def stiffness_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """Stiffness matrix K (n x n)."""
+    ks = p["ks"]
+    kt = p["kt"]
+    _t0 = -ks
+    out = np.zeros((2, 2))
+    out[0, 0] = ks
+    out[0, 1] = _t0
+    out[1, 0] = _t0
+    out[1, 1] = ks + kt
+    return out
+
+
+def force_input_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """B_F (n x forces): force element forces -> generalized forces."""
+    out = np.zeros((2, 1))
+    out[0, 0] = -1
+    out[1, 0] = 1
+    return out
+
+
+def ground_displacement_input_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """B_g (n x inputs): runway displacement -> generalized forces."""
+    kt = p["kt"]
+    out = np.zeros((2, 1))
+    out[1, 0] = kt
+    return out
+
+
+def ground_velocity_input_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """B_gd (n x inputs): runway velocity -> generalized forces."""
+    ct = p["ct"]
+    out = np.zeros((2, 1))
+    out[1, 0] = ct
+    return out
+
+
+def point_displacement_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """P (points x n): point displacements = P q."""
+    out = np.zeros((0, 2))
+    return out
+
+
+def stroke_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """S (forces x n): strokes s = S q (extension positive, SPEC §3)."""
+    out = np.zeros((1, 2))
+    out[0, 0] = 1
+    out[0, 1] = -1
+    return out
+
+
+def top_point_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """A (forces x n): displacement of each force element's top point = A q."""
+    out = np.zeros((1, 2))
+    out[0, 0] = 1
+    return out
+
+
+#: M, C, K as SymPy strings (sympify them), for symbolic comparisons.
+SYMBOLIC = {
+    "mass": (
+        ('ms', '0'),
+        ('0', 'mu'),
+    ),
+    "damping": (
+        ('cs', '-cs'),
+        ('-cs', 'cs + ct'),
+    ),
+    "stiffness": (
+        ('ks', '-ks'),
+        ('-ks', 'ks + kt'),
+    ),
+}
+
+
+def matrices(p: Mapping[str, float]) -> dict[str, np.ndarray]:
+    """All matrices above, keyed by function name without "_matrix"."""
+    return {
+        "mass": mass_matrix(p),
+        "damping": damping_matrix(p),
+        "stiffness": stiffness_matrix(p),
+        "force_input": force_input_matrix(p),
+        "ground_displacement_input": ground_displacement_input_matrix(p),
+        "ground_velocity_input": ground_velocity_input_matrix(p),
+        "point_displacement": point_displacement_matrix(p),
+        "stroke": stroke_matrix(p),
+        "top_point": top_point_matrix(p),
+    }

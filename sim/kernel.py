@@ -1,0 +1,351 @@
+"""The compiled simulation kernel (numba, fixed step, no Python inside).
+
+State of one run: ``[q (n), qd (n), y (nf), z (nf), u (nf)]`` plus the
+controller's discrete states.  Dynamics::
+
+    qdd = M^-1 (-K q - C qd + B_F F + B_g xg + B_gd xg')     (generated matrices)
+    F_i = scale_i F_BW(s_i, sd_i; y_i, z_i, u_i),  s = S q   (sim.mr_damper)
+    u_i' = -eta (u_i - V_i)                                   (eq. 6)
+
+The linear part is applied as a sparse product: ``qdd = G w`` with
+``w = [q, qd, F, xg, xg']`` and only the non-zeros of G stored, which is
+what makes a 10-DOF run cost microseconds per step.
+
+Integrator: fixed-step ETD-RK4 (Cox & Matthews 2002) on each damper's z
+state and classical RK4 on the rest (see run_one).  Near saturation the
+Bouc-Wen z equation has eigenvalues down to -8000 1/s, which would force
+explicit RK4 below dt = 3.5e-4 s; integrating that scalar linear part
+exactly lets the step follow the mechanics instead (dt = 5e-4 s by default,
+1e-3 s still stable).
+
+Controllers are sampled-data: every ``ctrl_every`` steps the controller reads
+the measurements and sets the commanded voltage V, held until the next sample
+(:mod:`sim.controllers`).  All functions are compiled once and cached on disk
+(``cache=True``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+from .controllers.fuzzy import mamdani_voltage
+from .controllers.kinds import CONSTANT, FUZZY, PID_HEAVISIDE
+from .mr_damper import ETA, bouc_wen, bouc_wen_dzdz
+
+# Status codes returned by a run.
+OK = -1
+
+# Reassociation and fused multiply-add, but not "no NaNs / no infs": the
+# divergence check (np.isfinite) must survive optimisation.
+FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}
+
+
+def _etd_series(terms: int = 14) -> np.ndarray:
+    """Taylor coefficients (rows: phi1, f1/h, f2/h, f3/h) in powers of w, highest first (Horner)."""
+    from math import factorial
+    phi1 = [1.0 / factorial(k + 1) for k in range(terms)]  # in powers of w/2
+    f1 = [4 / factorial(m) - 3 / factorial(m - 1) + 1 / factorial(m - 2) for m in range(3, 3 + terms)]
+    f2 = [-2 / factorial(m) + 1 / factorial(m - 1) for m in range(3, 3 + terms)]
+    f3 = [4 / factorial(m) - 1 / factorial(m - 1) for m in range(3, 3 + terms)]
+    return np.array([phi1[::-1], f1[::-1], f2[::-1], f3[::-1]])
+
+
+ETD_SERIES = _etd_series()
+ETD_SERIES_RADIUS = 0.5  # |w| below this: series (error < 0.5^14/17! ~ 1e-19)
+
+
+@njit(cache=True, inline="always")
+def _horner(row, x):
+    acc = 0.0
+    for k in range(ETD_SERIES.shape[1]):
+        acc = acc * x + ETD_SERIES[row, k]
+    return acc
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _etd_coefficients(lam, h, out, i):
+    """ETD-RK4 weights for zdot = lam z + N over a step h (Cox & Matthews 2002).
+
+    out[i] = [e^(w/2), (e^(w/2) - 1)/lam, f1, f2, f3] with w = lam h, where
+    z1 = e^w z0 + f1 N1 + 2 f2 (N2 + N3) + f3 N4.  For small |w| the closed forms
+    lose digits to cancellation, so their Taylor series are used instead (all
+    tend to RK4's weights h/2, h/6, h/6, h/6 as w -> 0).
+    """
+    wv = lam * h
+    out[i, 0] = np.exp(0.5 * wv)
+    if abs(wv) < ETD_SERIES_RADIUS:
+        out[i, 1] = 0.5 * h * _horner(0, 0.5 * wv)
+        out[i, 2] = h * _horner(1, wv)
+        out[i, 3] = h * _horner(2, wv)
+        out[i, 4] = h * _horner(3, wv)
+    else:
+        ew = out[i, 0] * out[i, 0]
+        w3 = wv * wv * wv
+        out[i, 1] = (out[i, 0] - 1.0) / lam
+        out[i, 2] = h * (-4.0 - wv + ew * (4.0 - 3.0 * wv + wv * wv)) / w3
+        out[i, 3] = h * (2.0 + wv + ew * (-2.0 + wv)) / w3
+        out[i, 4] = h * (-4.0 - 3.0 * wv - wv * wv + ew * (4.0 - wv)) / w3
+
+
+@njit(cache=True)
+def _sparse(mat):
+    """(rows, cols, values) of the non-zeros of a small dense matrix."""
+    count = 0
+    for i in range(mat.shape[0]):
+        for j in range(mat.shape[1]):
+            if mat[i, j] != 0.0:
+                count += 1
+    rows = np.empty(count, np.int64)
+    cols = np.empty(count, np.int64)
+    vals = np.empty(count)
+    m = 0
+    for i in range(mat.shape[0]):
+        for j in range(mat.shape[1]):
+            if mat[i, j] != 0.0:
+                rows[m] = i
+                cols[m] = j
+                vals[m] = mat[i, j]
+                m += 1
+    return rows, cols, vals
+
+
+@njit(cache=True, inline="always", fastmath=FASTMATH, error_model="numpy")
+def _deriv(x, xg, xgd, vcmd, n, nf, ng, g_rows, g_cols, g_vals, s_rows, s_cols, s_vals, damper_p, scaling,
+           w, dx, force, stroke, stroke_rate):
+    """dx = f(x) for the state layout above; leaves gear forces and strokes in the buffers."""
+    for i in range(n):
+        w[i] = x[i]
+        w[n + i] = x[n + i]
+    for i in range(nf):
+        stroke[i] = 0.0
+        stroke_rate[i] = 0.0
+    for k in range(s_vals.shape[0]):
+        stroke[s_rows[k]] += s_vals[k] * x[s_cols[k]]
+        stroke_rate[s_rows[k]] += s_vals[k] * x[n + s_cols[k]]
+    for i in range(nf):
+        s = stroke[i]
+        sd = stroke_rate[i]
+        y = x[2 * n + i]
+        z = x[2 * n + nf + i]
+        u = x[2 * n + 2 * nf + i]
+        yd, zd, f = bouc_wen(s, sd, y, z, u, damper_p)
+        force[i] = scaling[i] * f
+        w[2 * n + i] = force[i]
+        dx[2 * n + i] = yd
+        dx[2 * n + nf + i] = zd
+        dx[2 * n + 2 * nf + i] = -damper_p[ETA] * (u - vcmd[i])
+    for i in range(ng):
+        w[2 * n + nf + i] = xg[i]
+        w[2 * n + nf + ng + i] = xgd[i]
+    for i in range(n):
+        dx[i] = x[n + i]
+        dx[n + i] = 0.0
+    for k in range(g_vals.shape[0]):
+        dx[n + g_rows[k]] += g_vals[k] * w[g_cols[k]]
+
+
+@njit(cache=True, error_model="numpy")
+def _control(kind, p, table, cstate, top, top_rate, force, v_limit, ts, nf, vcmd, fc_out):
+    """One controller sample: set vcmd (V) from the measurements; update cstate.
+
+    ``top``/``top_rate``: displacement (m) and velocity (m/s) of each damper's
+    top point; ``force``: measured gear force (N); ``ts``: sample period (s).
+    """
+    if kind == CONSTANT:
+        for i in range(nf):
+            vcmd[i] = p[i]
+            fc_out[i] = 0.0
+    elif kind == PID_HEAVISIDE:
+        # SPEC §5: e = 0 - top displacement; U = Kp e + Ki int(e) + Kd de/dt (eq. 20);
+        # desired force f_c = -U (sim.controllers.pid documents and tests the sign);
+        # v = Vmax/2 (1 + sgn((f_c - f) f)) (eqs 7-8).
+        tau = p[4 * nf]
+        for i in range(nf):
+            kp = p[4 * i]
+            ki = p[4 * i + 1]
+            kd = p[4 * i + 2]
+            vmax = p[4 * i + 3]
+            e = -top[i]
+            if cstate[3 * i + 2] != cstate[3 * i + 2]:  # first sample: no previous error
+                cstate[3 * i + 2] = e
+            cstate[3 * i] += e * ts  # integrator (forward Euler at the sample rate)
+            # First-order filtered derivative of e, tau de_f/dt + de_f = de/dt (backward Euler).
+            cstate[3 * i + 1] = (tau * cstate[3 * i + 1] + (e - cstate[3 * i + 2])) / (tau + ts)
+            cstate[3 * i + 2] = e
+            u_pid = kp * e + ki * cstate[3 * i] + kd * cstate[3 * i + 1]
+            fc = -u_pid
+            fc_out[i] = fc
+            arg = (fc - force[i]) * force[i]
+            sgn = 1.0 if arg > 0 else (-1.0 if arg < 0 else 0.0)
+            vcmd[i] = 0.5 * vmax * (1.0 + sgn)
+    elif kind == FUZZY:
+        # p = [gain_x, gain_v]; table = Table 1 as output-set indices (sim.controllers.fuzzy).
+        for i in range(nf):
+            vcmd[i] = mamdani_voltage(p[0] * top[i], p[1] * top_rate[i], table)
+            fc_out[i] = 0.0
+    for i in range(nf):
+        vcmd[i] = min(max(vcmd[i], 0.0), v_limit)
+
+
+@njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+def run_one(g_rows, g_cols, g_vals, n, nf, ng, S, A_top, damper_p, scaling, xg_grid, xgd_grid,
+            dt, n_steps, rec_every, ctrl_every, ctrl_kind, ctrl_p, ctrl_table, v_limit,
+            record, out, sumsq, peak):
+    """Integrate one run; fill ``out`` (if record), ``sumsq`` and ``peak`` per signal.
+
+    Returns ``(OK, -1)`` or ``(step, state_index)`` of the first non-finite state.
+    Signal layout per record (see sim.simulate.signal_names): q, qd, qdd, stroke,
+    stroke rate, force, commanded V, filtered u, top displacement, top velocity,
+    desired force, xg, xg'.
+    """
+    nx = 2 * n + 3 * nf
+    s_rows, s_cols, s_vals = _sparse(S)
+    a_rows, a_cols, a_vals = _sparse(A_top)
+    x = np.zeros(nx)
+    k1 = np.empty(nx)
+    k2 = np.empty(nx)
+    k3 = np.empty(nx)
+    k4 = np.empty(nx)
+    tmp = np.empty(nx)
+    w = np.empty(2 * n + nf + 2 * ng)
+    force = np.zeros(nf)
+    stroke = np.zeros(nf)
+    stroke_rate = np.zeros(nf)
+    vcmd = np.zeros(nf)
+    fc = np.zeros(nf)
+    top = np.zeros(nf)
+    top_rate = np.zeros(nf)
+    lams = np.zeros(nf)
+    etd = np.zeros((nf, 5))
+    za = np.zeros(nf)
+    cstate = np.zeros(3 * nf + 1)
+    for i in range(nf):
+        cstate[3 * i + 2] = np.nan  # "no previous error yet" for the PID derivative
+    nsig = sumsq.shape[0]
+    sig = np.empty(nsig)
+    ts = ctrl_every * dt
+    eta = damper_p[ETA]
+    for k in range(n_steps + 1):
+        j2 = 2 * k
+        # One evaluation at the start of the step serves the controller, the record and RK4's k1.
+        _deriv(x, xg_grid[j2], xgd_grid[j2], vcmd, n, nf, ng, g_rows, g_cols, g_vals, s_rows, s_cols, s_vals,
+               damper_p, scaling, w, k1, force, stroke, stroke_rate)
+        if k % ctrl_every == 0:
+            for i in range(nf):
+                top[i] = 0.0
+                top_rate[i] = 0.0
+            for m in range(a_vals.shape[0]):
+                top[a_rows[m]] += a_vals[m] * x[a_cols[m]]
+                top_rate[a_rows[m]] += a_vals[m] * x[n + a_cols[m]]
+            _control(ctrl_kind, ctrl_p, ctrl_table, cstate, top, top_rate, force, v_limit, ts, nf, vcmd, fc)
+            for i in range(nf):  # only the voltage filter's rate depends on the new command
+                k1[2 * n + 2 * nf + i] = -eta * (x[2 * n + 2 * nf + i] - vcmd[i])
+        if k % rec_every == 0:
+            for i in range(nx):
+                if not np.isfinite(x[i]):
+                    return k, i
+            for i in range(nf):
+                top[i] = 0.0
+                top_rate[i] = 0.0
+            for m in range(a_vals.shape[0]):
+                top[a_rows[m]] += a_vals[m] * x[a_cols[m]]
+                top_rate[a_rows[m]] += a_vals[m] * x[n + a_cols[m]]
+            m = 0
+            for i in range(2 * n):
+                sig[m] = x[i]
+                m += 1
+            for i in range(n):
+                sig[m] = k1[n + i]
+                m += 1
+            for i in range(nf):
+                sig[m + i] = stroke[i]
+                sig[m + nf + i] = stroke_rate[i]
+                sig[m + 2 * nf + i] = force[i]
+                sig[m + 3 * nf + i] = vcmd[i]
+                sig[m + 4 * nf + i] = x[2 * n + 2 * nf + i]
+                sig[m + 5 * nf + i] = top[i]
+                sig[m + 6 * nf + i] = top_rate[i]
+                sig[m + 7 * nf + i] = fc[i]
+            m += 8 * nf
+            for i in range(ng):
+                sig[m + i] = xg_grid[j2, i]
+                sig[m + ng + i] = xgd_grid[j2, i]
+            for i in range(nsig):
+                sumsq[i] += sig[i] * sig[i]
+                if abs(sig[i]) > peak[i]:
+                    peak[i] = abs(sig[i])
+            if record:
+                for i in range(nsig):
+                    out[k // rec_every, i] = sig[i]
+        if k == n_steps:
+            break
+        # ETD-RK4 (Cox & Matthews 2002) on each damper's z equation, classical RK4 on the
+        # rest (ETD-RK4 with lam = 0 is RK4).  zdot = lam z + N with lam = d(zdot)/dz frozen
+        # at the step start: the linear part is integrated exactly, which removes the
+        # Bouc-Wen stiffness (about -8000 1/s near saturation) from the stability limit,
+        # and unlike a Lawson scheme it keeps a saturated z exactly at its fixed point.
+        iz = 2 * n + nf
+        for i in range(nf):
+            lam = bouc_wen_dzdz(stroke[i], stroke_rate[i], x[2 * n + i], x[iz + i],
+                                x[2 * n + 2 * nf + i], damper_p)
+            lam = min(lam, 0.0)
+            lams[i] = lam
+            _etd_coefficients(lam, dt, etd, i)
+            k1[iz + i] -= lam * x[iz + i]
+        for i in range(nx):
+            tmp[i] = x[i] + 0.5 * dt * k1[i]
+        for i in range(nf):
+            tmp[iz + i] = etd[i, 0] * x[iz + i] + etd[i, 1] * k1[iz + i]
+            za[i] = tmp[iz + i]
+        _deriv(tmp, xg_grid[j2 + 1], xgd_grid[j2 + 1], vcmd, n, nf, ng, g_rows, g_cols, g_vals, s_rows, s_cols,
+               s_vals, damper_p, scaling, w, k2, force, stroke, stroke_rate)
+        for i in range(nf):
+            k2[iz + i] -= lams[i] * tmp[iz + i]
+        for i in range(nx):
+            tmp[i] = x[i] + 0.5 * dt * k2[i]
+        for i in range(nf):
+            tmp[iz + i] = etd[i, 0] * x[iz + i] + etd[i, 1] * k2[iz + i]
+        _deriv(tmp, xg_grid[j2 + 1], xgd_grid[j2 + 1], vcmd, n, nf, ng, g_rows, g_cols, g_vals, s_rows, s_cols,
+               s_vals, damper_p, scaling, w, k3, force, stroke, stroke_rate)
+        for i in range(nf):
+            k3[iz + i] -= lams[i] * tmp[iz + i]
+        for i in range(nx):
+            tmp[i] = x[i] + dt * k3[i]
+        for i in range(nf):
+            tmp[iz + i] = etd[i, 0] * za[i] + etd[i, 1] * (2.0 * k3[iz + i] - k1[iz + i])
+        _deriv(tmp, xg_grid[j2 + 2], xgd_grid[j2 + 2], vcmd, n, nf, ng, g_rows, g_cols, g_vals, s_rows, s_cols,
+               s_vals, damper_p, scaling, w, k4, force, stroke, stroke_rate)
+        for i in range(nf):
+            k4[iz + i] -= lams[i] * tmp[iz + i]
+        for i in range(nf):
+            zi = iz + i
+            z_new = (etd[i, 0] * etd[i, 0] * x[zi] + etd[i, 2] * k1[zi]
+                     + 2.0 * etd[i, 3] * (k2[zi] + k3[zi]) + etd[i, 4] * k4[zi])
+            k1[zi] = 0.0
+            k2[zi] = 0.0
+            k3[zi] = 0.0
+            k4[zi] = 0.0
+            x[zi] = z_new
+        for i in range(nx):
+            x[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+    return OK, -1
+
+
+@njit(cache=True, parallel=True, error_model="numpy")
+def run_batch(g_rows, g_cols, g_vals, n, nf, ng, S, A_top, damper_p, scaling, road_index, xg_grid, xgd_grid,
+              dt, n_steps, rec_every, ctrl_every, ctrl_kind, ctrl_p, ctrl_table, v_limit,
+              record, out, sumsq, peak, status):
+    """Many runs in parallel over cores; run b uses row b of every per-run array.
+
+    Per run: ``g_vals[b]``, ``S[b]``, ``A_top[b]``, ``damper_p[b]``, ``scaling[b]``,
+    ``ctrl_p[b]``, runway ``road_index[b]`` into ``xg_grid``/``xgd_grid``.
+    """
+    nb = g_vals.shape[0]
+    for b in prange(nb):
+        r = road_index[b]
+        st, idx = run_one(g_rows, g_cols, g_vals[b], n, nf, ng, S[b], A_top[b], damper_p[b], scaling[b],
+                          xg_grid[r], xgd_grid[r], dt, n_steps, rec_every, ctrl_every, ctrl_kind, ctrl_p[b],
+                          ctrl_table, v_limit, record, out[b], sumsq[b], peak[b])
+        status[b, 0] = st
+        status[b, 1] = idx

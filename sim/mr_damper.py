@@ -1,0 +1,166 @@
+"""The modified Bouc-Wen MR damper, eqs (1)-(6) of the paper.
+
+With erratum SPEC §2.1 (eq. 3 reads ``k0 (x - y)``, as eq. 1 implies)::
+
+    ydot = (alpha z + c0 xdot + k0 (x - y)) / (c0 + c1)                       (1), (3)
+    zdot = -gamma |xdot - ydot| |z|^(n-1) z - beta (xdot - ydot) |z|^n
+           + A (xdot - ydot)                                                   (2)
+    F    = c1 ydot + k1 (x - x0)                                               (4)
+    alpha = alpha_a + alpha_b u,  c1 = c1a + c1b u,  c0 = c0a + c0b u          (5)
+    udot = -eta (u - V)                                                        (6)
+
+``x`` is the damper stroke (extension positive, SPEC §3), ``V`` the applied
+voltage.  The functions here are numba-compiled so that the simulation kernel
+can call them in its inner loop; :func:`sine_response` drives one damper alone
+(the paper's Fig. 11).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from .parameters import MRDamperParams
+
+# Indices into MRDamperParams.as_array(), the layout of the compiled code.
+K1, K0, C0A, C0B, C1A, C1B, A_, ALPHA_A, ALPHA_B, GAMMA, BETA, ETA, N_, X0 = range(14)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def bouc_wen(x: float, xd: float, y: float, z: float, u: float, p: np.ndarray):
+    """Rates and force of one damper.
+
+    Parameters
+    ----------
+    x, xd : stroke, m, and stroke rate, m/s
+    y, z : internal displacement, m, and evolutionary variable, m
+    u : filtered voltage, V
+    p : damper parameters, MRDamperParams.as_array() layout
+
+    Returns
+    -------
+    ydot : m/s
+    zdot : m/s
+    force : N (unscaled; the gear multiplies it by its force scaling)
+    """
+    alpha = p[ALPHA_A] + p[ALPHA_B] * u
+    c0 = p[C0A] + p[C0B] * u
+    c1 = p[C1A] + p[C1B] * u
+    ydot = (alpha * z + c0 * xd + p[K0] * (x - y)) / (c0 + c1)
+    rel = xd - ydot
+    az = abs(z)
+    n = p[N_]
+    if n == 2.0:  # the paper's n; avoids pow() in the inner loop
+        zn1 = az
+        zn = az * az
+    else:
+        zn1 = az ** (n - 1.0)
+        zn = az ** n
+    zdot = -p[GAMMA] * abs(rel) * zn1 * z - p[BETA] * rel * zn + p[A_] * rel
+    force = c1 * ydot + p[K1] * (x - p[X0])
+    return ydot, zdot, force
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def bouc_wen_dzdz(x: float, xd: float, y: float, z: float, u: float, p: np.ndarray) -> float:
+    """Partial derivative of zdot with respect to z (1/s), through r = xd - ydot too.
+
+    Near saturation this is the stiffest eigenvalue of the whole model (about
+    -8000 1/s at 0 V); the kernel integrates it exactly (sim.kernel, Lawson RK4).
+    """
+    alpha = p[ALPHA_A] + p[ALPHA_B] * u
+    c0 = p[C0A] + p[C0B] * u
+    c1 = p[C1A] + p[C1B] * u
+    ydot = (alpha * z + c0 * xd + p[K0] * (x - y)) / (c0 + c1)
+    rel = xd - ydot
+    drel_dz = -alpha / (c0 + c1)
+    az = abs(z)
+    n = p[N_]
+    sz = 1.0 if z > 0 else (-1.0 if z < 0 else 0.0)
+    sr = 1.0 if rel > 0 else (-1.0 if rel < 0 else 0.0)
+    # d/dz of |z|^(n-1) z is n |z|^(n-1); of |z|^n it is n |z|^(n-1) sgn z.
+    zn1 = az ** (n - 1.0) if n != 2.0 else az
+    zn = az * zn1
+    direct = -p[GAMMA] * abs(rel) * n * zn1 - p[BETA] * rel * n * zn1 * sz
+    via_rel = (-p[GAMMA] * sr * zn1 * z - p[BETA] * zn + p[A_]) * drel_dz
+    return direct + via_rel
+
+
+@njit(cache=True)
+def _sine_kernel(p, amp, omega, voltage, dt, n_steps):
+    """RK4 on (y, z, u) under stroke x = amp sin(omega t); returns t, x, xd, F."""
+    t_out = np.empty(n_steps + 1)
+    x_out = np.empty(n_steps + 1)
+    v_out = np.empty(n_steps + 1)
+    f_out = np.empty(n_steps + 1)
+    y = 0.0
+    z = 0.0
+    u = 0.0
+    eta = p[ETA]
+    for k in range(n_steps + 1):
+        t = k * dt
+        x = amp * np.sin(omega * t)
+        xd = amp * omega * np.cos(omega * t)
+        _, _, f = bouc_wen(x, xd, y, z, u, p)
+        t_out[k] = t
+        x_out[k] = x
+        v_out[k] = xd
+        f_out[k] = f
+        if k == n_steps:
+            break
+        # Classical RK4; the stroke is known analytically at each stage time.
+        ky = np.empty(4)
+        kz = np.empty(4)
+        ku = np.empty(4)
+        for s in range(4):
+            c = 0.0 if s == 0 else (0.5 if s < 3 else 1.0)
+            ts = t + c * dt
+            prev = s - 1
+            ys = y + (c * dt * ky[prev] if s > 0 else 0.0)
+            zs = z + (c * dt * kz[prev] if s > 0 else 0.0)
+            us = u + (c * dt * ku[prev] if s > 0 else 0.0)
+            xs = amp * np.sin(omega * ts)
+            xds = amp * omega * np.cos(omega * ts)
+            yd, zd, _ = bouc_wen(xs, xds, ys, zs, us, p)
+            ky[s] = yd
+            kz[s] = zd
+            ku[s] = -eta * (us - voltage)
+        y += dt / 6.0 * (ky[0] + 2 * ky[1] + 2 * ky[2] + ky[3])
+        z += dt / 6.0 * (kz[0] + 2 * kz[1] + 2 * kz[2] + kz[3])
+        u += dt / 6.0 * (ku[0] + 2 * ku[1] + 2 * ku[2] + ku[3])
+    return t_out, x_out, v_out, f_out
+
+
+@dataclass(frozen=True)
+class SineResponse:
+    """Damper alone under a sinusoidal stroke (arrays over the whole run)."""
+
+    t: np.ndarray          # s
+    stroke: np.ndarray     # m
+    velocity: np.ndarray   # m/s
+    force: np.ndarray      # N
+    period_samples: int
+
+    def last_cycle(self) -> slice:
+        return slice(len(self.t) - self.period_samples - 1, len(self.t))
+
+    def dissipated_energy(self) -> float:
+        """Energy dissipated over the last cycle, J: the loop area of F ds."""
+        s = self.last_cycle()
+        return float(np.trapezoid(self.force[s] * self.velocity[s], self.t[s]))
+
+
+def sine_response(damper: MRDamperParams, freq_hz: float, amp_m: float, voltage: float,
+                  cycles: int = 5, steps_per_cycle: int = 4000, scaling: float = 1.0) -> SineResponse:
+    """Drive one damper with ``x = amp sin(2 pi f t)`` at constant ``voltage``.
+
+    The voltage filter starts from u = 0 (eq. 6), so the first cycle shows the
+    transient; :meth:`SineResponse.last_cycle` is the steady loop.
+    """
+    if freq_hz <= 0 or amp_m <= 0 or cycles < 1:
+        raise ValueError(f"need freq > 0, amp > 0, cycles >= 1 (got {freq_hz}, {amp_m}, {cycles})")
+    dt = 1.0 / (freq_hz * steps_per_cycle)
+    t, x, xd, f = _sine_kernel(damper.as_array(), amp_m, 2 * np.pi * freq_hz, voltage, dt, cycles * steps_per_cycle)
+    return SineResponse(t, x, xd, f * scaling, steps_per_cycle)
