@@ -1,5 +1,77 @@
-"""Controller-side subcommands of `mrgear` (registered by analysis.cli_sim)."""
+"""Controller-side subcommands of `mrgear`: compare, tune, report, reproduce."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from .cli_sim import RESULTS, add_common, controller_from_name, load_case, positive_int
+
+
+def cmd_compare(args) -> None:
+    from . import compare
+
+    params, scenario = load_case(args)
+    controllers = [controller_from_name(n.strip()) for n in args.controllers.split(",") if n.strip()]
+    summary = compare.run(params, scenario, controllers, args.out)
+    agree = sum(c["agree"] == "yes" for c in summary["claims"])
+    print(f"{agree} of {len(summary['claims'])} of the paper's claims hold; wrote {args.out}/")
+
+
+def cmd_tune(args) -> None:
+    from sim.pso import PSOSettings
+
+    from . import tune
+
+    params, scenario = load_case(args)
+    settings = PSOSettings(particles=args.particles, iterations=args.iterations, seed=args.seed)
+    s = tune.run(params, scenario, settings, args.out, with_de=not args.no_de, progress=not args.quiet)
+    print(f"PSO J = {s['pso_best_fitness']:.4f} (Table 2: {s['table2_fitness']:.4f}, DE: {s['de_best_fitness']:.4f}) "
+          f"in {s['elapsed_s']:.1f} s; wrote {args.out}/")
+
+
+def cmd_report(args) -> None:
+    from . import report
+
+    path = report.write(args.out)
+    print(f"wrote {path}")
+
+
+def cmd_reproduce(args) -> None:
+    from . import reproduce
+
+    reproduce.run(args.out, quick=args.quick)
 
 
 def register(sub) -> None:
-    pass
+    p = sub.add_parser("compare", help="passive vs PID vs fuzzy on a scenario (Figs 9-10, 13-19, 21-23)",
+                       description="Run several voltage laws on one scenario and write the paper's comparison figures.")
+    add_common(p)
+    p.add_argument("--scenario", type=Path, default=None, help="scenario TOML (default: scenarios/paper.toml)")
+    p.add_argument("--controllers", default="passive,pid,fuzzy",
+                   help="comma-separated laws: passive, constant:V, pid, fuzzy, skyhook, groundhook, hybrid, lqr, "
+                        "passive-on (default: %(default)s)")
+    p.add_argument("--out", type=Path, default=RESULTS / "compare", help="output directory (default: %(default)s)")
+    p.set_defaults(func=cmd_compare)
+
+    p = sub.add_parser("tune", help="tune the nine PID gains by PSO (with a DE baseline)",
+                       description="Particle swarm optimisation of the PID gains on a scenario (eqs 21-22).")
+    add_common(p)
+    p.add_argument("--scenario", type=Path, default=None, help="scenario TOML (default: scenarios/paper.toml)")
+    p.add_argument("--particles", type=positive_int, default=30, help="swarm size (default: %(default)s)")
+    p.add_argument("--iterations", type=positive_int, default=50, help="PSO iterations (default: %(default)s)")
+    p.add_argument("--seed", type=int, default=0, help="random seed; same seed, same gains (default: %(default)s)")
+    p.add_argument("--no-de", action="store_true", help="skip the differential-evolution baseline")
+    p.add_argument("--quiet", action="store_true", help="no progress bars")
+    p.add_argument("--out", type=Path, default=RESULTS / "tune", help="output directory (default: %(default)s)")
+    p.set_defaults(func=cmd_tune)
+
+    p = sub.add_parser("report", help="assemble results/REPORT.md from the results present",
+                       description="Collect every results/*/ section into one Markdown report.")
+    p.add_argument("--out", type=Path, default=RESULTS, help="results directory (default: %(default)s)")
+    p.set_defaults(func=cmd_report)
+
+    p = sub.add_parser("reproduce", help="the whole paper reproduction into results/ (what `make reproduce` runs)",
+                       description="derive (only what is stale), modal, hysteresis, compare, tune, freq, sweep, bench, report.")
+    p.add_argument("--out", type=Path, default=RESULTS, help="results directory (default: %(default)s)")
+    p.add_argument("--quick", action="store_true", help="smaller tuning and sweep budgets (for a fast look)")
+    p.set_defaults(func=cmd_reproduce)

@@ -1,0 +1,249 @@
+"""`mrgear compare`: passive, PID and fuzzy on one scenario (the paper's section 4).
+
+Writes Figs 13-19 (displacement and acceleration of bounce, pitch, roll,
+pilots and seats), 21-22 (voltages), 23 (damper forces), Figs 9-10 (the
+fuzzy controller), a CSV beside every figure, ``metrics.csv`` and a section
+that sets our findings beside the paper's claims.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from sim.controllers import Controller
+from sim.controllers import fuzzy as fz
+from sim.parameters import ModelParameters
+from sim.road import Scenario
+from sim.simulate import SimulationResult, simulate
+
+from .output import atomic_output_dir, markdown_table, write_csv
+from .plotting import plt, save, style_for
+
+#: (figure number, signal, title, displacement unit label, scale to plotted unit)
+FIGURES = (
+    (13, "x", "Bounce of the fuselage", "displacement [mm]", 1e3, "acceleration [m/s$^2$]"),
+    (14, "theta", "Pitch of the fuselage", "pitch angle [mrad]", 1e3, "angular acceleration [rad/s$^2$]"),
+    (15, "beta", "Roll of the fuselage", "roll angle [mrad]", 1e3, "angular acceleration [rad/s$^2$]"),
+    (16, "xp1", "Pilot 1", "displacement [mm]", 1e3, "acceleration [m/s$^2$]"),
+    (17, "xk1", "Seat 1", "displacement [mm]", 1e3, "acceleration [m/s$^2$]"),
+    (18, "xp2", "Pilot 2", "displacement [mm]", 1e3, "acceleration [m/s$^2$]"),
+    (19, "xk2", "Seat 2", "displacement [mm]", 1e3, "acceleration [m/s$^2$]"),
+)
+METRIC_SIGNALS = {"bounce": "x", "pitch": "theta", "roll": "beta", "pilot1": "xp1", "pilot2": "xp2",
+                  "seat1": "xk1", "seat2": "xk2"}
+GEARS = (("front", "front gear"), ("rear_left", "rear-left gear"), ("rear_right", "rear-right gear"))
+
+
+def run_cases(params: ModelParameters, scenario: Scenario, controllers: list[Controller]) -> dict[str, SimulationResult]:
+    return {c.name: simulate(params, scenario, c) for c in controllers}
+
+
+def metrics_rows(results: dict[str, SimulationResult]) -> list[tuple]:
+    """controller, signal, quantity, rms, peak, rms_change_vs_passive_pct (SI units)."""
+    base = results.get("passive")
+    rows = []
+    for name, r in results.items():
+        m = r.metrics()
+        for label, sig in METRIC_SIGNALS.items():
+            for quantity, key in (("displacement", sig), ("acceleration", f"{sig}_acc")):
+                change = 100 * (m[key]["rms"] / base.metrics()[key]["rms"] - 1) if base is not None else np.nan
+                rows.append((name, label, quantity, m[key]["rms"], m[key]["peak"], change))
+    return rows
+
+
+def plot_signal_figure(results, number, sig, title, disp_label, scale, acc_label, path_png, path_csv):
+    fig, (ax_d, ax_a) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    cols, header = [], ["t_s"]
+    for i, (name, r) in enumerate(results.items()):
+        st = style_for(name, i)
+        ax_d.plot(r.t, r[sig] * scale, **st)
+        ax_a.plot(r.t, r[f"{sig}_acc"], **st)
+        cols += [r[sig], r[f"{sig}_acc"]]
+        unit = "rad" if sig in ("theta", "beta") else "m"
+        header += [f"{name}_{sig}_{unit}", f"{name}_{sig}_acc_{unit}_s2"]
+    ax_d.set_ylabel(disp_label)
+    ax_a.set_ylabel(acc_label)
+    ax_a.set_xlabel("time [s]")
+    for ax in (ax_d, ax_a):
+        ax.grid(alpha=0.3)
+        ax.legend(loc="upper right", fontsize=8)
+    fig.suptitle(f"Fig. {number}. {title}: motion and acceleration")
+    save(fig, path_png)
+    t = next(iter(results.values())).t
+    write_csv(path_csv, header, np.column_stack([t] + cols))
+
+
+def plot_per_gear(results, names, prefix, ylabel, title, path_png, path_csv, extra=None):
+    fig, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
+    cols, header = [], ["t_s"]
+    t = None
+    for ax, (gear, label) in zip(axes, GEARS):
+        for i, name in enumerate(names):
+            r = results[name]
+            t = r.t
+            ax.plot(r.t, r[f"{prefix}_{gear}"], **style_for(name, i))
+            cols.append(r[f"{prefix}_{gear}"])
+            header.append(f"{name}_{prefix}_{gear}")
+            if extra:
+                ax.plot(r.t, r[f"{extra}_{gear}"], color="0.6", lw=0.8, label=f"{style_for(name, i)['label']} (filtered u)")
+                cols.append(r[f"{extra}_{gear}"])
+                header.append(f"{name}_{extra}_{gear}")
+        ax.set_ylabel(f"{label}\n{ylabel}")
+        ax.grid(alpha=0.3)
+        ax.legend(loc="upper right", fontsize=8)
+    axes[-1].set_xlabel("time [s]")
+    fig.suptitle(title)
+    save(fig, path_png)
+    write_csv(path_csv, header, np.column_stack([t] + cols))
+
+
+def plot_fuzzy_surface(path_png, path_csv):
+    xs, vs, U = fz.control_surface()
+    X, V = np.meshgrid(xs, vs, indexing="ij")
+    fig = plt.figure(figsize=(7, 5))
+    ax = fig.add_subplot(projection="3d")
+    ax.plot_surface(X, V, U, cmap="viridis", linewidth=0, antialiased=True)
+    ax.set_xlabel("displacement x [m]")
+    ax.set_ylabel("velocity v [m/s]")
+    ax.set_zlabel("voltage u [V]")
+    ax.set_title("Fig. 9. Surface of the fuzzy logic controller")
+    save(fig, path_png)
+    write_csv(path_csv, ["x_m", "v_m_s", "u_V"], np.column_stack([X.ravel(), V.ravel(), U.ravel()]))
+
+
+def plot_memberships(path_png, path_csv):
+    fig, axes = plt.subplots(3, 1, figsize=(7, 7))
+    rows = {}
+    for ax, (lo, hi), sets, label in (
+        (axes[0], fz.X_UNIVERSE, fz.INPUT_SETS, "displacement x [m]"),
+        (axes[1], fz.V_UNIVERSE, fz.INPUT_SETS, "velocity v [m/s]"),
+        (axes[2], fz.U_UNIVERSE, fz.OUTPUT_SETS, "voltage u [V]"),
+    ):
+        grid = np.linspace(lo, hi, 601)
+        mu = fz.triangles(grid, lo, hi, len(sets))
+        for name, m in zip(sets, mu):
+            ax.plot(grid, m, label=name)
+        rows[label] = (grid, mu, sets)
+        ax.set_xlabel(label)
+        ax.set_ylabel("membership [-]")
+        ax.legend(ncol=7, fontsize=8, loc="upper center")
+        ax.set_ylim(0, 1.25)
+    fig.suptitle("Fig. 10. Membership functions of the inputs and the output")
+    save(fig, path_png)
+    header, cols = [], []
+    for label, (grid, mu, sets) in rows.items():
+        short = label.split()[0]
+        header += [f"{short}_grid"] + [f"{short}_{s}" for s in sets]
+        cols += [grid] + list(mu)
+    write_csv(path_csv, header, np.column_stack(cols))
+
+
+def _range(r, gear):
+    f = r[f"force_{gear}"]
+    return float(f.min()), float(f.max())
+
+
+def findings(results: dict[str, SimulationResult]) -> tuple[str, list[dict]]:
+    """Our numbers beside each claim of the paper's section 4 and conclusions."""
+    rows = metrics_rows(results)
+    change = {(c, s, q): ch for c, s, q, _, _, ch in rows}
+    claims = []
+
+    def improves(ctrl, sig, q):
+        return change.get((ctrl, sig, q), np.nan) < 0
+
+    def add(claim, ours, agree):
+        claims.append({"claim": claim, "ours": ours, "agree": "yes" if agree else "no"})
+
+    def pct(ctrl, sig, q):
+        return f"{change[(ctrl, sig, q)]:+.1f} %"
+
+    if {"fuzzy", "passive"} <= set(results):
+        for sig in ("bounce", "pitch", "roll"):
+            add(f"Fuzzy reduces {sig} motion", f"RMS {pct('fuzzy', sig, 'displacement')}",
+                improves("fuzzy", sig, "displacement"))
+        for sig in ("bounce", "roll"):
+            add(f"Fuzzy reduces {sig} acceleration", f"RMS {pct('fuzzy', sig, 'acceleration')}",
+                improves("fuzzy", sig, "acceleration"))
+        add("Fuzzy does *not* reduce pitch acceleration", f"RMS {pct('fuzzy', 'pitch', 'acceleration')}",
+            not improves("fuzzy", "pitch", "acceleration"))
+        for sig in ("pilot1", "pilot2", "seat1", "seat2"):
+            ok = improves("fuzzy", sig, "displacement") and improves("fuzzy", sig, "acceleration")
+            add(f"Fuzzy reduces {sig} vibration", f"displacement {pct('fuzzy', sig, 'displacement')}, "
+                f"acceleration {pct('fuzzy', sig, 'acceleration')}", ok)
+        fz_r = results["fuzzy"]
+        vf = fz_r["voltage_cmd_front"].max()
+        vr = max(fz_r["voltage_cmd_rear_left"].max(), fz_r["voltage_cmd_rear_right"].max())
+        add("Fuzzy peak voltage 0.76 V front", f"{vf:.3f} V", abs(vf - 0.76) < 0.05)
+        add("Fuzzy peak voltage 0.65 V rear", f"{vr:.3f} V", abs(vr - 0.65) < 0.05)
+        v0 = fz.exact_voltage(0.0, 0.0)
+        add("Fuzzy gives a constant voltage with no vibration", f"{float(v0):.4f} V at rest (centroid of ZE = 5/9)",
+            abs(fz_r["voltage_cmd_front"][0] - v0) < 1e-9)
+        lo, hi = _range(fz_r, "front")
+        add("Fuzzy front force within +/-3000 N", f"[{lo:.0f}, {hi:.0f}] N", max(abs(lo), abs(hi)) <= 3000)
+        lo2, hi2 = _range(fz_r, "rear_left")
+        lo3, hi3 = _range(fz_r, "rear_right")
+        add("Fuzzy rear forces within +/-1000 N", f"[{min(lo2, lo3):.0f}, {max(hi2, hi3):.0f}] N",
+            max(abs(lo2), abs(hi2), abs(lo3), abs(hi3)) <= 1000)
+    if {"pid", "passive"} <= set(results):
+        for sig in ("bounce", "roll"):
+            add(f"PID reduces {sig} motion and acceleration",
+                f"{pct('pid', sig, 'displacement')}, {pct('pid', sig, 'acceleration')}",
+                improves("pid", sig, "displacement") and improves("pid", sig, "acceleration"))
+        add("PID does *not* improve pitch motion or acceleration",
+            f"{pct('pid', 'pitch', 'displacement')}, {pct('pid', 'pitch', 'acceleration')}",
+            not (improves("pid", "pitch", "displacement") and improves("pid", "pitch", "acceleration")))
+        worst = max(abs(change[("pid", s, q)]) for s in ("pilot1", "pilot2", "seat1", "seat2")
+                    for q in ("displacement", "acceleration"))
+        add("PID is close to passive for seats and pilots", f"largest |RMS change| {worst:.1f} %", worst < 5)
+        p = results["pid"]
+        lo, hi = _range(p, "front")
+        add("PID front force within +/-1000 N", f"[{lo:.0f}, {hi:.0f}] N", max(abs(lo), abs(hi)) <= 1000)
+        lo2, hi2 = _range(p, "rear_left")
+        lo3, hi3 = _range(p, "rear_right")
+        add("PID rear forces within +/-500 N", f"[{min(lo2, lo3):.0f}, {max(hi2, hi3):.0f}] N",
+            max(abs(lo2), abs(hi2), abs(lo3), abs(hi3)) <= 500)
+        vals = np.unique(np.concatenate([p[f"voltage_cmd_{g}"] for g, _ in GEARS]))
+        add("PID voltage takes only 0, Vmax/2, Vmax (Heaviside law)", ", ".join(f"{v:g}" for v in vals) + " V",
+            len(vals) <= 6)
+    if {"fuzzy", "pid"} <= set(results):
+        better = sum(change[("fuzzy", s, q)] < change[("pid", s, q)] for s in METRIC_SIGNALS for q in ("displacement", "acceleration"))
+        add("Fuzzy performs better than PID", f"fuzzy has the lower RMS in {better} of {2 * len(METRIC_SIGNALS)} signals",
+            better > len(METRIC_SIGNALS))
+    agree = sum(c["agree"] == "yes" for c in claims)
+    text = (f"{agree} of {len(claims)} of the paper's claims hold in our simulation.\n\n"
+            + markdown_table(["paper's claim", "ours", "agrees"], [(c["claim"], c["ours"], c["agree"]) for c in claims]))
+    return text, claims
+
+
+def run(params: ModelParameters, scenario: Scenario, controllers: list[Controller], out: Path) -> dict:
+    results = run_cases(params, scenario, controllers)
+    names = list(results)
+    with atomic_output_dir(out) as tmp:
+        for number, sig, title, dl, scale, al in FIGURES:
+            plot_signal_figure(results, number, sig, title, dl, scale, al,
+                               tmp / f"fig{number}_{sig}.png", tmp / f"fig{number}_{sig}.csv")
+        semi = [n for n in names if n != "passive"]
+        if "fuzzy" in results:
+            plot_per_gear(results, ["fuzzy"], "voltage_cmd", "voltage [V]", "Fig. 21. Applied voltage, fuzzy logic controller",
+                          tmp / "fig21_voltage_fuzzy.png", tmp / "fig21_voltage_fuzzy.csv", extra="voltage")
+        if "pid" in results:
+            plot_per_gear(results, ["pid"], "voltage_cmd", "voltage [V]", "Fig. 22. Applied voltage, PID + Heaviside",
+                          tmp / "fig22_voltage_pid.png", tmp / "fig22_voltage_pid.csv", extra="voltage")
+        plot_per_gear(results, semi or names, "force", "force [N]", "Fig. 23. Produced forces by the MR dampers",
+                      tmp / "fig23_forces.png", tmp / "fig23_forces.csv")
+        plot_fuzzy_surface(tmp / "fig09_fuzzy_surface.png", tmp / "fig09_fuzzy_surface.csv")
+        plot_memberships(tmp / "fig10_memberships.png", tmp / "fig10_memberships.csv")
+        rows = metrics_rows(results)
+        header = ["controller", "signal", "quantity", "rms", "peak", "rms_change_vs_passive_pct"]
+        write_csv(tmp / "metrics.csv", header, rows)
+        md_rows = [(c, s, q, f"{r:.4g}", f"{p:.4g}", f"{ch:+.1f}") for c, s, q, r, p, ch in rows]
+        text, claims = findings(results)
+        (tmp / "compare.md").write_text(
+            f"# Passive, PID and fuzzy on scenario `{scenario.name}`\n\n"
+            + "RMS and peak over the whole window (SPEC §4), SI units (m, rad, m/s^2, rad/s^2).\n\n"
+            + markdown_table(["controller", "signal", "quantity", "RMS", "peak", "RMS vs passive [%]"], md_rows)
+            + "\n## Our findings beside the paper's\n\n" + text)
+    return {"claims": claims, "metrics": rows}

@@ -1,0 +1,72 @@
+"""The Mamdani controller: exact kernel law vs numpy inference vs scikit-fuzzy."""
+
+import numpy as np
+import pytest
+
+from sim.controllers import fuzzy as fz
+
+GRID = np.meshgrid(np.linspace(-1.0, 1.0, 41), np.linspace(-10.0, 10.0, 41), indexing="ij")
+
+
+@pytest.fixture(scope="module")
+def skfuzzy_grid():
+    """The same sets, rules and centroid built with scikit-fuzzy's control API."""
+    skfuzzy = pytest.importorskip("skfuzzy")
+    from skfuzzy import control as ctrl
+
+    def sets(var, lo, hi, names):
+        c = np.linspace(lo, hi, len(names))
+        w = c[1] - c[0]
+        for name, ci in zip(names, c):
+            var[name] = skfuzzy.trimf(var.universe, [max(lo, ci - w), ci, min(hi, ci + w)])
+
+    # universes that contain every set's peak, so interpolation between points is exact
+    x = ctrl.Antecedent(np.linspace(-1, 1, 601), "x")
+    v = ctrl.Antecedent(np.linspace(-10, 10, 601), "v")
+    u = ctrl.Consequent(np.linspace(0, 5, fz.OUTPUT_POINTS), "u", defuzzify_method="centroid")
+    sets(x, -1, 1, fz.INPUT_SETS)
+    sets(v, -10, 10, fz.INPUT_SETS)
+    sets(u, 0, 5, fz.OUTPUT_SETS)
+    rules = [ctrl.Rule(x[xs] & v[vs], u[fz.TABLE1[i][j]])
+             for i, xs in enumerate(fz.INPUT_SETS) for j, vs in enumerate(fz.INPUT_SETS)]
+    sim = ctrl.ControlSystemSimulation(ctrl.ControlSystem(rules))
+    out = np.empty(GRID[0].shape)
+    for idx in np.ndindex(out.shape):
+        sim.input["x"] = GRID[0][idx]
+        sim.input["v"] = GRID[1][idx]
+        sim.compute()
+        out[idx] = sim.output["u"]
+    return out
+
+
+def test_numpy_inference_equals_scikit_fuzzy(skfuzzy_grid):
+    np.testing.assert_allclose(fz.infer(*GRID), skfuzzy_grid, atol=1e-3)
+
+
+def test_kernel_law_equals_scikit_fuzzy(skfuzzy_grid):
+    np.testing.assert_allclose(fz.exact_voltage(*GRID), skfuzzy_grid, atol=1e-3)
+
+
+def test_kernel_law_equals_numpy_inference_everywhere():
+    rng = np.random.default_rng(0)
+    x, v = rng.uniform(-1.2, 1.2, 3000), rng.uniform(-12, 12, 3000)
+    np.testing.assert_allclose(fz.exact_voltage(x, v), fz.infer(x, v), atol=1e-5)
+
+
+def test_zero_inputs_give_centroid_of_ze():
+    """SPEC §5: the ZE triangle on [0, 5/3] has its centroid at 5/9 V."""
+    assert fz.exact_voltage(0.0, 0.0) == pytest.approx(5 / 9, abs=1e-12)
+
+
+def test_rule_table_reading():
+    """SPEC §2.6 (PK -> PS, PO -> PM) and rows = displacement: at the set peaks the output is that rule's set."""
+    peaks_x, peaks_v = np.linspace(-1, 1, 7), np.linspace(-10, 10, 7)
+    centroid = {"ZE": 5 / 9, "PS": 5 / 3, "PM": 10 / 3, "PB": 5 - 5 / 9}
+    for i, xv in enumerate(peaks_x):
+        for j, vv in enumerate(peaks_v):
+            assert fz.exact_voltage(xv, vv) == pytest.approx(centroid[fz.TABLE1[i][j]], abs=1e-9)
+    assert fz.TABLE1[3][2] == "PS" and fz.TABLE1[4][0] == "PM"  # the paper's PK and PO
+
+
+def test_input_gains_scale_the_inputs():
+    assert fz.exact_voltage(0.01, 0.1, gain_x=10, gain_v=10) == pytest.approx(fz.exact_voltage(0.1, 1.0))

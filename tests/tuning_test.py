@@ -1,0 +1,25 @@
+"""PID tuning on the compiled kernel."""
+
+import numpy as np
+
+from sim.controllers.pid import TABLE2_GAINS
+from sim.pso import PSOSettings
+from sim.tuning import PIDFitness, tune_pid
+
+
+def test_passive_like_gains_score_one(params, scenario):
+    """Kp = Ki = Kd = 0 with Vmax = 0 is exactly passive: J = 1."""
+    from sim.controllers import PIDHeaviside
+    fit = PIDFitness(params, scenario, PIDHeaviside(vmax=0.0))
+    assert fit(np.zeros(9))[0] == 1.0
+
+
+def test_same_seed_same_gains_and_beats_table2(params, scenario):
+    settings = PSOSettings(particles=6, iterations=4, seed=11)
+    a = tune_pid(params, scenario, settings, progress=False, with_de=False)
+    b = tune_pid(params, scenario, settings, progress=False, with_de=False)
+    np.testing.assert_array_equal(a.pso.best_x, b.pso.best_x)
+    assert a.pso.best_f == b.pso.best_f
+    fit = PIDFitness(params, scenario)
+    assert np.isclose(fit(np.array(TABLE2_GAINS).ravel())[0], a.table2_f)
+    assert a.table2_f < 1.0  # Table 2 beats passive by our fitness too
