@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .cli_sim import RESULTS, add_common, controller_from_name, load_case, positive_int
+from .cli_sim import RESULTS, add_common, controller_from_name, load_case, positive_float, positive_int
 
 
 def cmd_compare(args) -> None:
@@ -27,6 +27,19 @@ def cmd_tune(args) -> None:
     s = tune.run(params, scenario, settings, args.out, with_de=not args.no_de, progress=not args.quiet)
     print(f"PSO J = {s['pso_best_fitness']:.4f} (Table 2: {s['table2_fitness']:.4f}, DE: {s['de_best_fitness']:.4f}) "
           f"in {s['elapsed_s']:.1f} s; wrote {args.out}/")
+
+
+def cmd_freq(args) -> None:
+    from sim.parameters import load_parameters
+
+    from . import freq_report
+
+    params = load_parameters(args.params, "aircraft10")
+    summary = freq_report.run(params, args.out, voltage=args.voltage, amplitude=args.amplitude, fmin=args.fmin,
+                              fmax=args.fmax, sine_points=args.points, progress=not args.quiet)
+    for a, s, t, p, m in summary["amplitude_study"]:
+        print(f"X_g = {a:g} m: {s:.3g} from small-signal, {t:.3g} from structural (position {p:.2f})")
+    print(f"wrote {args.out}/")
 
 
 def cmd_report(args) -> None:
@@ -64,6 +77,18 @@ def register(sub) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.add_argument("--out", type=Path, default=RESULTS / "tune", help="output directory (default: %(default)s)")
     p.set_defaults(func=cmd_tune)
+
+    p = sub.add_parser("freq", help="frequency responses: Fig. 20, linear views vs stepped sine, voltage sweep",
+                       description="Linear views of the MR gear (python-control) against the nonlinear stepped-sine response.")
+    add_common(p)
+    p.add_argument("--voltage", type=float, default=0.0, help="MR voltage, V (default: %(default)s)")
+    p.add_argument("--amplitude", type=positive_float, default=0.005, help="ground amplitude of the stepped sine, m (default: %(default)s)")
+    p.add_argument("--fmin", type=positive_float, default=0.2, help="lowest frequency, Hz (default: %(default)s)")
+    p.add_argument("--fmax", type=positive_float, default=25.0, help="highest frequency, Hz (default: %(default)s)")
+    p.add_argument("--points", type=positive_int, default=28, help="stepped-sine frequencies (default: %(default)s)")
+    p.add_argument("--quiet", action="store_true", help="no progress bars")
+    p.add_argument("--out", type=Path, default=RESULTS / "freq", help="output directory (default: %(default)s)")
+    p.set_defaults(func=cmd_freq)
 
     p = sub.add_parser("report", help="assemble results/REPORT.md from the results present",
                        description="Collect every results/*/ section into one Markdown report.")

@@ -31,10 +31,22 @@ from numba import njit, prange
 
 from .controllers.fuzzy import mamdani_voltage
 from .controllers.kinds import CONSTANT, FUZZY, PID_HEAVISIDE
-from .mr_damper import ETA, bouc_wen, bouc_wen_dzdz
+from .mr_damper import ETA, bouc_wen, bouc_wen_dzdz, bouc_wen_growth, bouc_wen_rate_bound
 
 # Status codes returned by a run.
 OK = -1
+
+# Sub-stepping: a step is split so that the growth rate of a reversing Bouc-Wen
+# z (sim.mr_damper.bouc_wen_growth) stays below this many e-folds per (sub)step.
+MAX_GROWTH_PER_STEP = 1.0
+# ... and so that |d(zdot)/dz| h stays below this: ETD makes z's own rate exact,
+# but z's coupling to the stroke velocity is explicit and goes unstable beyond it.
+MAX_STIFFNESS_PER_STEP = 10.0
+# ... and so that the stiffness z develops *within* the step beyond what the
+# step-start linearisation captured (z crossing zero at a high |r| saturates
+# within one step) stays inside RK4's stability interval (2.78).
+MAX_UNCAPTURED_PER_STEP = 2.0
+MAX_SUBSTEPS = 256
 
 # Reassociation and fused multiply-add, but not "no NaNs / no infs": the
 # divergence check (np.isfinite) must survive optimisation.
@@ -188,6 +200,90 @@ def _control(kind, p, table, cstate, top, top_rate, force, v_limit, ts, nf, vcmd
         vcmd[i] = min(max(vcmd[i], 0.0), v_limit)
 
 
+@njit(cache=True, inline="always", fastmath=FASTMATH, error_model="numpy")
+def _hermite(xg_grid, xgd_grid, j2, frac, dt, out, out_d):
+    """Runway at t_k + frac dt (0 <= frac <= 1) from the half-step grid, cubic Hermite."""
+    hh = 0.5 * dt
+    pos = 2.0 * frac
+    j = j2 + min(int(pos), 1)
+    tau = pos - (j - j2)
+    t2 = tau * tau
+    t3 = t2 * tau
+    h00 = 2 * t3 - 3 * t2 + 1
+    h10 = t3 - 2 * t2 + tau
+    h01 = -2 * t3 + 3 * t2
+    h11 = t3 - t2
+    for i in range(out.shape[0]):
+        p0 = xg_grid[j, i]
+        p1 = xg_grid[j + 1, i]
+        m0 = xgd_grid[j, i]
+        m1 = xgd_grid[j + 1, i]
+        out[i] = h00 * p0 + h10 * hh * m0 + h01 * p1 + h11 * hh * m1
+        out_d[i] = ((6 * t2 - 6 * tau) * (p0 - p1) / hh + (3 * t2 - 4 * tau + 1) * m0
+                    + (3 * t2 - 2 * tau) * m1)
+
+
+@njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+def _advance(x, h, xa, xda, xb, xdb, xc, xdc, k1_ready, vcmd, n, nf, ng, g_rows, g_cols, g_vals, s_rows, s_cols,
+             s_vals, damper_p, scaling, w, k1, k2, k3, k4, tmp, force, stroke, stroke_rate, lams, etd, za):
+    """One step of length h with the runway at its start (a), middle (b) and end (c).
+
+    ETD-RK4 (Cox & Matthews 2002) on each damper's z equation, classical RK4 on
+    the rest (ETD-RK4 with lam = 0 is RK4): zdot = lam z + N with lam =
+    d(zdot)/dz frozen at the step start, clipped at 0, integrated exactly.  That
+    removes the Bouc-Wen stiffness (about -8000 1/s near saturation) from the
+    stability limit and, unlike a Lawson scheme, keeps a saturated z exactly at
+    its fixed point.  ``k1_ready``: k1 already holds f(x) (the caller computed it).
+    """
+    nx = x.shape[0]
+    iz = 2 * n + nf
+    if not k1_ready:
+        _deriv(x, xa, xda, vcmd, n, nf, ng, g_rows, g_cols, g_vals, s_rows, s_cols, s_vals,
+               damper_p, scaling, w, k1, force, stroke, stroke_rate)
+    for i in range(nf):
+        lam = bouc_wen_dzdz(stroke[i], stroke_rate[i], x[2 * n + i], x[iz + i], x[2 * n + 2 * nf + i], damper_p)
+        lam = min(lam, 0.0)
+        lams[i] = lam
+        _etd_coefficients(lam, h, etd, i)
+        k1[iz + i] -= lam * x[iz + i]
+    for i in range(nx):
+        tmp[i] = x[i] + 0.5 * h * k1[i]
+    for i in range(nf):
+        tmp[iz + i] = etd[i, 0] * x[iz + i] + etd[i, 1] * k1[iz + i]
+        za[i] = tmp[iz + i]
+    _deriv(tmp, xb, xdb, vcmd, n, nf, ng, g_rows, g_cols, g_vals, s_rows, s_cols, s_vals,
+           damper_p, scaling, w, k2, force, stroke, stroke_rate)
+    for i in range(nf):
+        k2[iz + i] -= lams[i] * tmp[iz + i]
+    for i in range(nx):
+        tmp[i] = x[i] + 0.5 * h * k2[i]
+    for i in range(nf):
+        tmp[iz + i] = etd[i, 0] * x[iz + i] + etd[i, 1] * k2[iz + i]
+    _deriv(tmp, xb, xdb, vcmd, n, nf, ng, g_rows, g_cols, g_vals, s_rows, s_cols, s_vals,
+           damper_p, scaling, w, k3, force, stroke, stroke_rate)
+    for i in range(nf):
+        k3[iz + i] -= lams[i] * tmp[iz + i]
+    for i in range(nx):
+        tmp[i] = x[i] + h * k3[i]
+    for i in range(nf):
+        tmp[iz + i] = etd[i, 0] * za[i] + etd[i, 1] * (2.0 * k3[iz + i] - k1[iz + i])
+    _deriv(tmp, xc, xdc, vcmd, n, nf, ng, g_rows, g_cols, g_vals, s_rows, s_cols, s_vals,
+           damper_p, scaling, w, k4, force, stroke, stroke_rate)
+    for i in range(nf):
+        k4[iz + i] -= lams[i] * tmp[iz + i]
+    for i in range(nf):
+        zi = iz + i
+        z_new = (etd[i, 0] * etd[i, 0] * x[zi] + etd[i, 2] * k1[zi]
+                 + 2.0 * etd[i, 3] * (k2[zi] + k3[zi]) + etd[i, 4] * k4[zi])
+        k1[zi] = 0.0
+        k2[zi] = 0.0
+        k3[zi] = 0.0
+        k4[zi] = 0.0
+        x[zi] = z_new
+    for i in range(nx):
+        x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+
+
 @njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def run_one(g_rows, g_cols, g_vals, n, nf, ng, S, A_top, damper_p, scaling, xg_grid, xgd_grid,
             dt, n_steps, rec_every, ctrl_every, ctrl_kind, ctrl_p, ctrl_table, v_limit,
@@ -219,6 +315,13 @@ def run_one(g_rows, g_cols, g_vals, n, nf, ng, S, A_top, damper_p, scaling, xg_g
     lams = np.zeros(nf)
     etd = np.zeros((nf, 5))
     za = np.zeros(nf)
+    stroke_acc = np.zeros(nf)
+    ga = np.empty(ng)
+    gda = np.empty(ng)
+    gb = np.empty(ng)
+    gdb = np.empty(ng)
+    gc = np.empty(ng)
+    gdc = np.empty(ng)
     cstate = np.zeros(3 * nf + 1)
     for i in range(nf):
         cstate[3 * i + 2] = np.nan  # "no previous error yet" for the PID derivative
@@ -280,55 +383,39 @@ def run_one(g_rows, g_cols, g_vals, n, nf, ng, S, A_top, damper_p, scaling, xg_g
                     out[k // rec_every, i] = sig[i]
         if k == n_steps:
             break
-        # ETD-RK4 (Cox & Matthews 2002) on each damper's z equation, classical RK4 on the
-        # rest (ETD-RK4 with lam = 0 is RK4).  zdot = lam z + N with lam = d(zdot)/dz frozen
-        # at the step start: the linear part is integrated exactly, which removes the
-        # Bouc-Wen stiffness (about -8000 1/s near saturation) from the stability limit,
-        # and unlike a Lawson scheme it keeps a saturated z exactly at its fixed point.
-        iz = 2 * n + nf
+        # Split the step when a damper's z could reverse fast within it (d(zdot)/dz > 0
+        # is growth, which no exponential can absorb): keep growth times h <= 1.  The
+        # runway between grid nodes comes from cubic Hermite interpolation of its
+        # displacement and velocity.
         for i in range(nf):
-            lam = bouc_wen_dzdz(stroke[i], stroke_rate[i], x[2 * n + i], x[iz + i],
-                                x[2 * n + 2 * nf + i], damper_p)
-            lam = min(lam, 0.0)
-            lams[i] = lam
-            _etd_coefficients(lam, dt, etd, i)
-            k1[iz + i] -= lam * x[iz + i]
-        for i in range(nx):
-            tmp[i] = x[i] + 0.5 * dt * k1[i]
+            stroke_acc[i] = 0.0
+        for m in range(s_vals.shape[0]):
+            stroke_acc[s_rows[m]] += s_vals[m] * k1[n + s_cols[m]]
+        need = 1.0
         for i in range(nf):
-            tmp[iz + i] = etd[i, 0] * x[iz + i] + etd[i, 1] * k1[iz + i]
-            za[i] = tmp[iz + i]
-        _deriv(tmp, xg_grid[j2 + 1], xgd_grid[j2 + 1], vcmd, n, nf, ng, g_rows, g_cols, g_vals, s_rows, s_cols,
-               s_vals, damper_p, scaling, w, k2, force, stroke, stroke_rate)
-        for i in range(nf):
-            k2[iz + i] -= lams[i] * tmp[iz + i]
-        for i in range(nx):
-            tmp[i] = x[i] + 0.5 * dt * k2[i]
-        for i in range(nf):
-            tmp[iz + i] = etd[i, 0] * x[iz + i] + etd[i, 1] * k2[iz + i]
-        _deriv(tmp, xg_grid[j2 + 1], xgd_grid[j2 + 1], vcmd, n, nf, ng, g_rows, g_cols, g_vals, s_rows, s_cols,
-               s_vals, damper_p, scaling, w, k3, force, stroke, stroke_rate)
-        for i in range(nf):
-            k3[iz + i] -= lams[i] * tmp[iz + i]
-        for i in range(nx):
-            tmp[i] = x[i] + dt * k3[i]
-        for i in range(nf):
-            tmp[iz + i] = etd[i, 0] * za[i] + etd[i, 1] * (2.0 * k3[iz + i] - k1[iz + i])
-        _deriv(tmp, xg_grid[j2 + 2], xgd_grid[j2 + 2], vcmd, n, nf, ng, g_rows, g_cols, g_vals, s_rows, s_cols,
-               s_vals, damper_p, scaling, w, k4, force, stroke, stroke_rate)
-        for i in range(nf):
-            k4[iz + i] -= lams[i] * tmp[iz + i]
-        for i in range(nf):
-            zi = iz + i
-            z_new = (etd[i, 0] * etd[i, 0] * x[zi] + etd[i, 2] * k1[zi]
-                     + 2.0 * etd[i, 3] * (k2[zi] + k3[zi]) + etd[i, 4] * k4[zi])
-            k1[zi] = 0.0
-            k2[zi] = 0.0
-            k3[zi] = 0.0
-            k4[zi] = 0.0
-            x[zi] = z_new
-        for i in range(nx):
-            x[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+            y = x[2 * n + i]
+            z = x[2 * n + nf + i]
+            u = x[2 * n + 2 * nf + i]
+            grow = bouc_wen_growth(stroke[i], stroke_rate[i], stroke_acc[i], y, z, u, dt, damper_p)
+            stiff = bouc_wen_rate_bound(stroke[i], stroke_rate[i], y, z, u, dt, damper_p)
+            # the part of the stiffness the step-start linearisation (ETD) does not capture
+            captured = -min(bouc_wen_dzdz(stroke[i], stroke_rate[i], y, z, u, damper_p), 0.0)
+            need = max(need, grow * dt / MAX_GROWTH_PER_STEP, stiff * dt / MAX_STIFFNESS_PER_STEP,
+                       (stiff - captured) * dt / MAX_UNCAPTURED_PER_STEP)
+        subs = min(int(np.ceil(need)), MAX_SUBSTEPS)
+        if subs == 1:
+            _advance(x, dt, xg_grid[j2], xgd_grid[j2], xg_grid[j2 + 1], xgd_grid[j2 + 1], xg_grid[j2 + 2],
+                     xgd_grid[j2 + 2], True, vcmd, n, nf, ng, g_rows, g_cols, g_vals, s_rows, s_cols, s_vals,
+                     damper_p, scaling, w, k1, k2, k3, k4, tmp, force, stroke, stroke_rate, lams, etd, za)
+        else:
+            h = dt / subs
+            for sub in range(subs):
+                _hermite(xg_grid, xgd_grid, j2, sub / subs, dt, ga, gda)
+                _hermite(xg_grid, xgd_grid, j2, (sub + 0.5) / subs, dt, gb, gdb)
+                _hermite(xg_grid, xgd_grid, j2, (sub + 1.0) / subs, dt, gc, gdc)
+                _advance(x, h, ga, gda, gb, gdb, gc, gdc, sub == 0, vcmd, n, nf, ng, g_rows, g_cols, g_vals,
+                         s_rows, s_cols, s_vals, damper_p, scaling, w, k1, k2, k3, k4, tmp, force, stroke,
+                         stroke_rate, lams, etd, za)
     return OK, -1
 
 

@@ -88,6 +88,51 @@ def bouc_wen_dzdz(x: float, xd: float, y: float, z: float, u: float, p: np.ndarr
     return direct + via_rel
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def bouc_wen_growth(x: float, xd: float, xdd: float, y: float, z: float, u: float, h: float, p: np.ndarray) -> float:
+    """Largest growth rate d(zdot)/dz > 0 the z equation can reach within a step h, 1/s.
+
+    While z reverses (r = xd - ydot of the sign opposite to z) the z equation
+    grows at n |z|^(n-1) |r| (beta - gamma).  r reverses only as fast as the
+    stroke accelerates, so r is extrapolated to r + xdd h; a slow reversal
+    (the stroke velocity passing through zero) gives small growth, a fast one
+    (high-frequency, large strokes) large growth, and the kernel splits the
+    step on it.
+    """
+    alpha = p[ALPHA_A] + p[ALPHA_B] * u
+    c0 = p[C0A] + p[C0B] * u
+    c1 = p[C1A] + p[C1B] * u
+    ydot = (alpha * z + c0 * xd + p[K0] * (x - y)) / (c0 + c1)
+    r0 = xd - ydot
+    r1 = r0 + xdd * h
+    sz = 1.0 if z > 0 else (-1.0 if z < 0 else 0.0)
+    opposite = max(0.0, -sz * r0, -sz * r1)
+    az = abs(z)
+    n = p[N_]
+    zn1 = az if n == 2.0 else az ** (n - 1.0)
+    return n * zn1 * opposite * max(p[BETA] - p[GAMMA], 0.0)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def bouc_wen_rate_bound(x: float, xd: float, y: float, z: float, u: float, h: float, p: np.ndarray) -> float:
+    """Bound on |d(zdot)/dz| within a step h, over either sign of r = xd - ydot, 1/s.
+
+    ``n |z'|^(n-1) |r| (beta + gamma)`` with z' the largest |z| the step can
+    reach, min(|z| + A |r| h, z_sat), z_sat = (A / (beta + gamma))^(1/n): from
+    rest a sudden stroke velocity would otherwise read as no stiffness at all.
+    """
+    alpha = p[ALPHA_A] + p[ALPHA_B] * u
+    c0 = p[C0A] + p[C0B] * u
+    c1 = p[C1A] + p[C1B] * u
+    ydot = (alpha * z + c0 * xd + p[K0] * (x - y)) / (c0 + c1)
+    r = abs(xd - ydot)
+    n = p[N_]
+    z_sat = (p[A_] / (p[BETA] + p[GAMMA])) ** (1.0 / n)
+    az = max(abs(z), min(abs(z) + p[A_] * r * h, z_sat))
+    zn1 = az if n == 2.0 else az ** (n - 1.0)
+    return n * zn1 * r * (p[BETA] + p[GAMMA])
+
+
 @njit(cache=True)
 def _sine_kernel(p, amp, omega, voltage, dt, n_steps):
     """RK4 on (y, z, u) under stroke x = amp sin(omega t); returns t, x, xd, F."""
@@ -161,6 +206,13 @@ def sine_response(damper: MRDamperParams, freq_hz: float, amp_m: float, voltage:
     """
     if freq_hz <= 0 or amp_m <= 0 or cycles < 1:
         raise ValueError(f"need freq > 0, amp > 0, cycles >= 1 (got {freq_hz}, {amp_m}, {cycles})")
+    # Plain RK4 here: keep the z equation's rate bound n z_sat (beta + gamma) |xdot| times dt
+    # below 1 (z_sat = (A/(beta + gamma))^(1/n)), which at large strokes needs more steps.
+    z_sat = (damper.A / (damper.beta + damper.gamma)) ** (1.0 / damper.n)
+    rate = damper.n * z_sat ** (damper.n - 1) * (damper.beta + damper.gamma) * 2 * np.pi * freq_hz * amp_m
+    steps_per_cycle = max(steps_per_cycle, int(np.ceil(rate / freq_hz)))
     dt = 1.0 / (freq_hz * steps_per_cycle)
     t, x, xd, f = _sine_kernel(damper.as_array(), amp_m, 2 * np.pi * freq_hz, voltage, dt, cycles * steps_per_cycle)
+    if not np.all(np.isfinite(f)):
+        raise FloatingPointError(f"damper sine response diverged ({freq_hz} Hz, {amp_m} m, {voltage} V)")
     return SineResponse(t, x, xd, f * scaling, steps_per_cycle)

@@ -1,0 +1,189 @@
+"""`mrgear freq`: Fig. 20, the three linear views against the stepped-sine response, a voltage sweep."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from sim.parameters import ModelParameters
+
+from . import frequency as fr
+from . import modal
+from . import stepped_sine as ssr
+from .output import atomic_output_dir, markdown_table, write_csv
+from .plotting import plt, save
+
+#: Fig. 20 outputs: (output, label, unit per m of ground input, tire selection)
+FIG20 = (
+    ("x", "bounce", "m/m", "all"), ("theta", "pitch", "rad/m", "all"), ("beta", "roll", "rad/m", "rear_left"),
+    ("xp1", "pilot 1", "m/m", "all"), ("xp2", "pilot 2", "m/m", "all"),
+    ("xk1", "seat 1", "m/m", "all"), ("xk2", "seat 2", "m/m", "all"),
+)
+COMPARE_OUTPUTS = (("x", "bounce [m/m]"), ("theta", "pitch [rad/m]"), ("xp1", "pilot 1 [m/m]"), ("xp1_acc", "pilot 1 acc. [(m/s$^2$)/m]"))
+
+
+def _curve_csv(path: Path, freqs, curves: dict[str, np.ndarray]) -> None:
+    header = ["frequency_hz"]
+    cols = [freqs]
+    for name, H in curves.items():
+        header += [f"{name}_magnitude", f"{name}_phase_deg"]
+        cols += [np.abs(H), np.degrees(np.angle(H))]
+    write_csv(path, header, np.column_stack(cols))
+
+
+def fig20(params, freqs, voltage, tmp: Path) -> list[tuple]:
+    model = params.numeric()
+    sys = fr.linear_system(model, fr.structural_damping(params, voltage), name="structural")
+    curves, peak_rows = {}, []
+    fig, axes = plt.subplots(2, 4, figsize=(14, 6.5))
+    for ax, (out, label, unit, tires) in zip(axes.flat, FIG20):
+        H = fr.response(sys, freqs, ssr.tire_weights(model.inputs, tires))[sys.output_labels.index(out)]
+        curves[f"{out}_{tires}"] = H
+        ax.semilogy(freqs, np.abs(H), color="k")
+        ax.set_title(f"{label} ({'all tires in phase' if tires == 'all' else 'rear-left tire alone'})", fontsize=9)
+        ax.set_xlabel("frequency [Hz]")
+        ax.set_ylabel(f"|H| [{unit}]")
+        ax.grid(alpha=0.3, which="both")
+        for f, m in fr.peaks(freqs, np.abs(H))[:3]:
+            peak_rows.append(("structural", f"{out} ({tires})", f, m))
+    axes.flat[-1].axis("off")
+    fig.suptitle(f"Fig. 20. Frequency responses, MR {voltage:g} V (structural view: dampers as c0(V) x scaling)")
+    save(fig, tmp / "fig20_frequency_response.png")
+    _curve_csv(tmp / "fig20_frequency_response.csv", freqs, curves)
+    return peak_rows
+
+
+def views_vs_stepped_sine(params, freqs, sine_freqs, voltage, amplitude, tires, tmp: Path, progress) -> tuple[list, dict]:
+    model = params.numeric()
+    w = ssr.tire_weights(model.inputs, tires)
+    st = fr.linear_system(model, fr.structural_damping(params, voltage))
+    sm = fr.linear_system(model, small_signal=params, voltage=voltage)
+    views = {"structural": (st, fr.response(st, freqs, w)), "small-signal": (sm, fr.response(sm, freqs, w))}
+    hb, _ = fr.harmonic_balance_response(model, params, voltage, amplitude, sine_freqs, w)
+    nl = ssr.run(params, sine_freqs, amplitude, voltage, tires, progress=progress)
+    peak_rows, curves, settle_rows = [], {}, []
+    fig, axes = plt.subplots(2, 2, figsize=(12, 8))
+    for ax, (out, label) in zip(axes.flat, COMPARE_OUTPUTS):
+        for (name, (sys, H)), style in zip(views.items(), ("-", "--")):
+            h = H[sys.output_labels.index(out)]
+            curves[f"{name}_{out}"] = h
+            ax.loglog(freqs, np.abs(h), style, label=f"{name} (linear)")
+            for f, m in fr.peaks(freqs, np.abs(h))[:2]:
+                peak_rows.append((name, out, f, m))
+        if out in model.coordinates:
+            h = hb[model.coordinates.index(out)]
+        else:  # acceleration of a coordinate = -w^2 x
+            h = -(2 * np.pi * sine_freqs) ** 2 * hb[model.coordinates.index(out.removesuffix("_acc"))]
+        ax.loglog(sine_freqs, np.abs(h), ":", marker=".", label=f"equivalent linear (harmonic balance, X_g = {amplitude * 1e3:g} mm)")
+        ax.loglog(sine_freqs, np.abs(nl[out]), "o", mfc="none", color="k", label=f"nonlinear stepped sine, X_g = {amplitude * 1e3:g} mm")
+        settle_rows.append((out, float(nl.settling[nl.names.index(out)].max())))
+        curves[f"harmonic_balance_{out}"] = np.interp(freqs, sine_freqs, np.abs(h))
+        for f, m in fr.peaks(sine_freqs, np.abs(nl[out]))[:2]:
+            peak_rows.append(("stepped sine", out, f, m))
+        ax.set_xlabel("frequency [Hz]")
+        ax.set_ylabel(f"|H| {label}")
+        ax.set_title(label.split(" [")[0])
+        ax.grid(alpha=0.3, which="both")
+    axes.flat[0].legend(fontsize=7)
+    fig.suptitle(f"Linear views of the MR gear vs the nonlinear response, {voltage:g} V, {tires} tires")
+    save(fig, tmp / "views_vs_stepped_sine.png")
+    _curve_csv(tmp / "linear_views.csv", freqs, curves)
+    _curve_csv(tmp / "stepped_sine.csv", sine_freqs, {o: nl[o] for o, _ in COMPARE_OUTPUTS} |
+               {f"harmonic_balance_{o}": hb[model.coordinates.index(o)] for o, _ in COMPARE_OUTPUTS if o in model.coordinates})
+    return peak_rows, {"stepped_sine": nl, "views": views, "settling": settle_rows}
+
+
+def amplitude_study(params, sine_freqs, voltage, amplitudes, progress) -> list[tuple]:
+    """Where the nonlinear bounce response sits between the small-signal (0) and structural (1) views."""
+    model = params.numeric()
+    w = np.ones(len(model.inputs))
+    st = fr.linear_system(model, fr.structural_damping(params, voltage))
+    sm = fr.linear_system(model, small_signal=params, voltage=voltage)
+    h_st = np.abs(fr.response(st, sine_freqs, w)[st.output_labels.index("x")])
+    h_sm = np.abs(fr.response(sm, sine_freqs, w)[sm.output_labels.index("x")])
+    rows = []
+    for amp in amplitudes:
+        nl = np.abs(ssr.run(params, sine_freqs, amp, voltage, "all", progress=progress)["x"])
+        rel_sm = np.max(np.abs(nl / h_sm - 1))
+        rel_st = np.max(np.abs(nl / h_st - 1))
+        position = np.median((np.log(nl) - np.log(h_sm)) / (np.log(h_st) - np.log(h_sm)))
+        rows.append((amp, rel_sm, rel_st, position, float(nl.max())))
+    return rows
+
+
+def voltage_sweep(params, freqs, sine_freqs, voltages, amplitude, tmp: Path, progress) -> list[tuple]:
+    model = params.numeric()
+    w = np.ones(len(model.inputs))
+    rows = []
+    fig, axes = plt.subplots(1, 2, figsize=(13, 4.8))
+    cmap = plt.get_cmap("viridis")
+    curves = {}
+    for i, v in enumerate(voltages):
+        color = cmap(i / max(1, len(voltages) - 1))
+        sm = fr.linear_system(model, small_signal=params, voltage=v)
+        h = np.abs(fr.response(sm, freqs, w)[sm.output_labels.index("x")])
+        axes[0].loglog(freqs, h, color=color, label=f"{v:g} V")
+        nl = np.abs(ssr.run(params, sine_freqs, amplitude, v, "all", progress=progress)["x"])
+        axes[1].loglog(sine_freqs, nl, "o-", color=color, ms=3, label=f"{v:g} V")
+        curves[f"small_signal_{v:g}V"] = h
+        pk_lin = fr.peaks(freqs, h)[0]
+        pk_nl = fr.peaks(sine_freqs, nl)[0] if fr.peaks(sine_freqs, nl) else (float(sine_freqs[np.argmax(nl)]), float(nl.max()))
+        rows.append((v, pk_lin[0], pk_lin[1], pk_nl[0], pk_nl[1]))
+    for ax, title in zip(axes, ("small-signal (linearised at rest)", f"nonlinear stepped sine, X_g = {amplitude * 1e3:g} mm")):
+        ax.set_xlabel("frequency [Hz]")
+        ax.set_ylabel("|x / x_g| bounce [m/m]")
+        ax.set_title(title)
+        ax.grid(alpha=0.3, which="both")
+        ax.legend(fontsize=8)
+    fig.suptitle("Voltage sweep: bounce response, all tires in phase")
+    save(fig, tmp / "voltage_sweep.png")
+    _curve_csv(tmp / "voltage_sweep_small_signal.csv", freqs, curves)
+    write_csv(tmp / "voltage_sweep_peaks.csv",
+              ["voltage_V", "small_signal_peak_hz", "small_signal_peak_m_per_m", "stepped_sine_peak_hz", "stepped_sine_peak_m_per_m"], rows)
+    return rows
+
+
+def run(params: ModelParameters, out: Path, voltage: float = 0.0, amplitude: float = 0.005, fmin: float = 0.2,
+        fmax: float = 25.0, sine_points: int = 28, voltages=(0.0, 0.5, 1.0, 2.0, 5.0), progress: bool = True) -> dict:
+    if not 0 < fmin < fmax:
+        raise ValueError(f"need 0 < fmin < fmax (got {fmin}, {fmax})")
+    freqs = np.logspace(np.log10(fmin), np.log10(fmax), 600)
+    sine_freqs = np.logspace(np.log10(max(fmin, 0.3)), np.log10(fmax), sine_points)
+    modes = modal.natural_frequencies(params.numeric())
+    with atomic_output_dir(out) as tmp:
+        peaks_fig20 = fig20(params, freqs, voltage, tmp)
+        peaks_views, extra = views_vs_stepped_sine(params, freqs, sine_freqs, voltage, amplitude, "all", tmp, progress)
+        # the sweep and the amplitude study look at the low modes, where the peaks move
+        resonance = np.logspace(np.log10(max(fmin, 0.5)), np.log10(min(fmax, 5.0)), 24)
+        sweep = voltage_sweep(params, freqs, resonance, voltages, amplitude, tmp, progress)
+        study = amplitude_study(params, resonance, voltage, (1e-5, 1e-4, 1e-3, 5e-3, 2e-2), progress)
+        peak_rows = peaks_fig20 + peaks_views
+        write_csv(tmp / "peaks.csv", ["view", "output", "peak_hz", "peak_magnitude"], peak_rows)
+        write_csv(tmp / "amplitude_study.csv", ["ground_amplitude_m", "max_rel_diff_to_small_signal",
+                                                "max_rel_diff_to_structural", "position_0_small_signal_1_structural",
+                                                "peak_bounce_m_per_m_0p5_to_5hz"], study)
+        md = [f"# Frequency response (MR {voltage:g} V)", "",
+              "![Fig. 20](fig20_frequency_response.png)", "",
+              "Fig. 20 uses the *structural* view (each damper a viscous c0(V) x gear scaling), the linear "
+              "M, C, K model the paper's figure implies; roll is excited by the rear-left tire alone (with all "
+              "tires in phase the symmetric aircraft does not roll).", "",
+              "Peaks of Fig. 20 beside the undamped modes (derived model):", "",
+              markdown_table(["output", "peak [Hz]", "|H|"], [(o, f"{f:.3f}", f"{m:.3g}") for _, o, f, m in peaks_fig20]),
+              markdown_table(["mode", "f [Hz]", "dominant"], [(i + 1, f"{h:.3f}", lab) for i, (h, lab) in enumerate(zip(modes.hz, modes.labels))]),
+              "## Three linear views against the nonlinear stepped-sine response", "",
+              "![views](views_vs_stepped_sine.png)", "",
+              markdown_table(["view", "output", "peak [Hz]", "|H|"], [(v, o, f"{f:.3f}", f"{m:.3g}") for v, o, f, m in peaks_views]),
+              "Settling of the stepped-sine fits (largest change of the phasor between the last two "
+              "8 s windows): " + ", ".join(f"{o} {s:.1e}" for o, s in extra["settling"]) + ".", "",
+              "## How the nonlinear response moves with amplitude", "",
+              "For each ground amplitude, the largest relative difference of the stepped-sine bounce response "
+              "from each linear view, and where it sits between them (median over frequency of "
+              "log(nonlinear/small-signal)/log(structural/small-signal): 0 = small-signal, 1 = structural).", "",
+              markdown_table(["X_g [m]", "max rel. diff. to small-signal", "max rel. diff. to structural", "position", "peak |x/x_g| (0.5-5 Hz)"],
+                             [(f"{a:g}", f"{s:.3g}", f"{t:.3g}", f"{p:.2f}", f"{m:.3g}") for a, s, t, p, m in study]),
+              "## Voltage sweep", "", "![sweep](voltage_sweep.png)", "",
+              markdown_table(["V", "small-signal peak [Hz]", "|x/x_g|", "stepped-sine peak [Hz]", "|x/x_g|"],
+                             [(f"{v:g}", f"{a:.3f}", f"{b:.3g}", f"{c:.3f}", f"{d:.3g}") for v, a, b, c, d in sweep])]
+        (tmp / "freq.md").write_text("\n".join(md) + "\n")
+    return {"peaks": peak_rows, "sweep": sweep, "amplitude_study": study}
