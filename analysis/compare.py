@@ -99,6 +99,22 @@ def plot_per_gear(results, names, prefix, ylabel, title, path_png, path_csv, ext
     write_csv(path_csv, header, np.column_stack([t] + cols))
 
 
+def plot_road_profile(scenario: Scenario, labels, path_png, path_csv):
+    """Stand-in for the paper's missing Fig. 12: the runway input of each tire (SPEC §4)."""
+    t = np.arange(int(round(scenario.duration * 1000)) + 1) / 1000.0
+    xg = scenario.runway.displacement(t)
+    fig, ax = plt.subplots(figsize=(8, 3.5))
+    for i, label in enumerate(labels):
+        ax.plot(t, xg[:, i] * 1e3, label=label, lw=1.2, ls=("-", "--", ":")[i % 3])
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("runway displacement [mm]")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="upper right", fontsize=8)
+    ax.set_title(f"Fig. 12. Road profile at each tire (scenario '{scenario.name}', {scenario.taxi_speed:g} m/s)")
+    save(fig, path_png)
+    write_csv(path_csv, ["t_s"] + [f"xg_{i + 1}_m" for i in range(xg.shape[1])], np.column_stack([t, xg]))
+
+
 def plot_fuzzy_surface(path_png, path_csv):
     xs, vs, U = fz.control_surface()
     X, V = np.meshgrid(xs, vs, indexing="ij")
@@ -235,15 +251,24 @@ def run(params: ModelParameters, scenario: Scenario, controllers: list[Controlle
         plot_per_gear(results, semi or names, "force", "force [N]", "Fig. 23. Produced forces by the MR dampers",
                       tmp / "fig23_forces.png", tmp / "fig23_forces.csv")
         plot_fuzzy_surface(tmp / "fig09_fuzzy_surface.png", tmp / "fig09_fuzzy_surface.csv")
+        plot_road_profile(scenario, ["front tire", "rear-left tire", "rear-right tire"],
+                          tmp / "fig12_road_profile.png", tmp / "fig12_road_profile.csv")
         plot_memberships(tmp / "fig10_memberships.png", tmp / "fig10_memberships.csv")
         rows = metrics_rows(results)
         header = ["controller", "signal", "quantity", "rms", "peak", "rms_change_vs_passive_pct"]
         write_csv(tmp / "metrics.csv", header, rows)
         md_rows = [(c, s, q, f"{r:.4g}", f"{p:.4g}", f"{ch:+.1f}") for c, s, q, r, p, ch in rows]
         text, claims = findings(results)
+        figures = [f"![Fig. {num}](fig{num}_{sig}.png)" for num, sig, *_ in FIGURES]
+        figures += [f"![{name}]({name}.png)" for name in ("fig21_voltage_fuzzy", "fig22_voltage_pid", "fig23_forces")
+                    if (tmp / f"{name}.png").is_file()]
         (tmp / "compare.md").write_text(
             f"# Passive, PID and fuzzy on scenario `{scenario.name}`\n\n"
-            + "RMS and peak over the whole window (SPEC §4), SI units (m, rad, m/s^2, rad/s^2).\n\n"
+            + "Our findings beside the paper's section 4 and conclusions, each claim checked by the numbers "
+            + "of this run (RMS and peak over the whole window, SPEC §4).\n\n" + text
+            + "\n## Metrics\n\nSI units (m, rad, m/s^2, rad/s^2); `metrics.csv` has the same.\n\n"
             + markdown_table(["controller", "signal", "quantity", "RMS", "peak", "RMS vs passive [%]"], md_rows)
-            + "\n## Our findings beside the paper's\n\n" + text)
+            + "\n## Figures\n\nFuzzy controller: ![Fig. 9](fig09_fuzzy_surface.png) ![Fig. 10](fig10_memberships.png)\n\n"
+            + "Runway (the paper's Fig. 12 is missing; SPEC §4): ![Fig. 12](fig12_road_profile.png)\n\n"
+            + "\n\n".join(figures) + "\n")
     return {"claims": claims, "metrics": rows}

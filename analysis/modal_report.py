@@ -11,7 +11,7 @@ from sim.model import load_generated
 from sim.parameters import ModelParameters
 
 from . import modal
-from .output import atomic_output_dir, markdown_table, write_csv
+from .output import atomic_output_dir, display_path, markdown_table, write_csv
 from .paper_data import PAPER_DIR, load_printed
 from .plotting import plt, save
 
@@ -73,7 +73,7 @@ def run(params: ModelParameters, out: Path, viscous: float | None = None) -> dic
                   [(p.real, p.imag, w, z) for p, w, z in zip(damped.poles, damped.omega, damped.zeta)])
         plot_mode_shapes(modes, model.coordinate_labels, tmp / "mode_shapes.png")
         md = [f"# Modal analysis of `{params.model}`", "",
-              f"Parameters: `{params.source}`.", "",
+              f"Parameters: `{display_path(params.source)}`.", "",
               "## Undamped natural frequencies (derived model)", "",
               markdown_table(["mode", "omega [rad/s]", "f [Hz]", "dominant coordinates"],
                              [(i + 1, f"{w:.4f}", f"{w / (2 * np.pi):.4f}", lab)
@@ -104,5 +104,6 @@ def run(params: ModelParameters, out: Path, viscous: float | None = None) -> dic
                    markdown_table(["entry", "row", "column", "printed", "derived", "equation"], diff_rows)]
             summary["paper_comparison"] = [[m, p, [pm.real, pm.imag], d] for m, p, pm, d, _ in rows]
             summary["stiffness_differences"] = [r[0] for r in diff_rows]
+        md += ["", "![mode shapes](mode_shapes.png)", ""]
         (tmp / "modal.md").write_text("\n".join(md))
     return summary

@@ -37,6 +37,15 @@ def atomic_output_dir(out: str | Path) -> Iterator[Path]:
     shutil.rmtree(old, ignore_errors=True)
 
 
+def display_path(path: str | Path) -> str:
+    """A path as a reader of the report wants it: relative to the working directory if inside it."""
+    p = Path(path).resolve()
+    try:
+        return str(p.relative_to(Path.cwd().resolve()))
+    except ValueError:
+        return str(p)
+
+
 def write_csv(path: Path, header: Sequence[str], rows) -> None:
     with open(path, "w", newline="") as fh:
         writer = csv.writer(fh)
