@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .cli_sim import RESULTS, add_common, controller_from_name, load_case, positive_float, positive_int
+from .cli_sim import RESULTS, add_common, controller_from_name, load_case, parse_floats, positive_float, positive_int
 
 
 def cmd_compare(args) -> None:
@@ -24,6 +24,11 @@ def cmd_tune(args) -> None:
 
     params, scenario = load_case(args)
     settings = PSOSettings(particles=args.particles, iterations=args.iterations, seed=args.seed)
+    if args.law != "pid":
+        out = args.out if args.out != RESULTS / "tune" else RESULTS / f"tune-{args.law}"
+        s = tune.run_law(params, scenario, args.law, settings, out, progress=not args.quiet)
+        print(f"PSO J = {s['best_fitness']:.4f} for {args.law} in {s['elapsed_s']:.1f} s; wrote {out}/")
+        return
     s = tune.run(params, scenario, settings, args.out, with_de=not args.no_de, progress=not args.quiet)
     print(f"PSO J = {s['pso_best_fitness']:.4f} (Table 2: {s['table2_fitness']:.4f}, DE: {s['de_best_fitness']:.4f}) "
           f"in {s['elapsed_s']:.1f} s; wrote {args.out}/")
@@ -40,6 +45,24 @@ def cmd_freq(args) -> None:
     for a, s, t, p, m in summary["amplitude_study"]:
         print(f"X_g = {a:g} m: {s:.3g} from small-signal, {t:.3g} from structural (position {p:.2f})")
     print(f"wrote {args.out}/")
+
+
+def cmd_sweep(args) -> None:
+    from . import sweep
+
+    controllers = [c.strip() for c in args.controllers.split(",") if c.strip()]
+    for name in controllers:
+        controller_from_name(name)  # fail early on an unknown name
+    classes = [c.strip().upper() for c in args.runway_classes.split(",") if c.strip()]
+    from sim.road import ISO8608_GD_N0
+    from sim.errors import MrgearError
+    bad = [c for c in classes if c not in ISO8608_GD_N0]
+    if bad:
+        raise MrgearError(f"unknown runway class(es) {bad}: ISO 8608 classes are A-H")
+    variations = [""] + [f"{v.split('=')[0]}={f}" for v in args.vary for f in v.split("=")[1].split(",")]
+    rows = sweep.run(args.out, controllers, args.speeds, classes, args.seeds, variations, args.duration,
+                     args.params, args.scheduler, progress=not args.quiet)
+    print(f"{len(rows)} runs; wrote {args.out}/")
 
 
 def cmd_report(args) -> None:
@@ -73,6 +96,8 @@ def register(sub) -> None:
     p.add_argument("--particles", type=positive_int, default=30, help="swarm size (default: %(default)s)")
     p.add_argument("--iterations", type=positive_int, default=50, help="PSO iterations (default: %(default)s)")
     p.add_argument("--seed", type=int, default=0, help="random seed; same seed, same gains (default: %(default)s)")
+    p.add_argument("--law", default="pid", choices=["pid", "skyhook-continuous", "hybrid"],
+                   help="which law's gains to tune (default: %(default)s; the DE baseline runs for pid)")
     p.add_argument("--no-de", action="store_true", help="skip the differential-evolution baseline")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.add_argument("--out", type=Path, default=RESULTS / "tune", help="output directory (default: %(default)s)")
@@ -89,6 +114,23 @@ def register(sub) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.add_argument("--out", type=Path, default=RESULTS / "freq", help="output directory (default: %(default)s)")
     p.set_defaults(func=cmd_freq)
+
+    p = sub.add_parser("sweep", help="controllers x speeds x ISO 8608 runways x realisations, locally or on Dask",
+                       description="Ride-comfort sweep; resumable; --scheduler sends batched runs to a Dask cluster.")
+    p.add_argument("--params", default=None, help="parameter TOML file (default: params/aircraft10.toml)")
+    p.add_argument("--controllers", default="passive,pid,fuzzy,skyhook,hybrid",
+                   help="comma-separated laws (default: %(default)s)")
+    p.add_argument("--speeds", type=parse_floats, default=[5.0, 10.0, 20.0], help="taxi speeds, m/s (default: 5,10,20)")
+    p.add_argument("--runway-classes", default="A,B,C", help="ISO 8608 classes A-H (default: %(default)s)")
+    p.add_argument("--seeds", type=positive_int, default=2, help="runway realisations per case (default: %(default)s)")
+    p.add_argument("--vary", action="append", default=[], metavar="NAME=F1,F2",
+                   help="also run with parameter NAME multiplied by each factor (repeatable), e.g. M=0.9,1.1")
+    p.add_argument("--duration", type=positive_float, default=8.0, help="seconds per run (default: %(default)s)")
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="Dask scheduler address (tcp://host:8786); default: run locally on all cores")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--out", type=Path, default=RESULTS / "sweep", help="output directory (default: %(default)s)")
+    p.set_defaults(func=cmd_sweep)
 
     p = sub.add_parser("report", help="assemble results/REPORT.md from the results present",
                        description="Collect every results/*/ section into one Markdown report.")

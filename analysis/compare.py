@@ -18,6 +18,7 @@ from sim.parameters import ModelParameters
 from sim.road import Scenario
 from sim.simulate import SimulationResult, simulate
 
+from .comfort import WK, comfort
 from .output import atomic_output_dir, markdown_table, write_csv
 from .plotting import plt, save, style_for
 
@@ -40,16 +41,27 @@ def run_cases(params: ModelParameters, scenario: Scenario, controllers: list[Con
     return {c.name: simulate(params, scenario, c) for c in controllers}
 
 
+METRIC_HEADER = ["controller", "signal", "quantity", "rms", "peak", "rms_change_vs_passive_pct",
+                 "wk_weighted_rms", "wk_vdv", "wk_crest_factor"]
+#: ISO 2631-1 Wk measures apply to the seated people and their seats (vertical acceleration).
+COMFORT_SIGNALS = ("pilot1", "pilot2", "seat1", "seat2")
+
+
 def metrics_rows(results: dict[str, SimulationResult]) -> list[tuple]:
-    """controller, signal, quantity, rms, peak, rms_change_vs_passive_pct (SI units)."""
+    """Rows of METRIC_HEADER (SI units); the Wk columns are filled for pilots' and seats' accelerations."""
     base = results.get("passive")
     rows = []
     for name, r in results.items():
         m = r.metrics()
+        fs = 1.0 / (r.t[1] - r.t[0])
         for label, sig in METRIC_SIGNALS.items():
             for quantity, key in (("displacement", sig), ("acceleration", f"{sig}_acc")):
                 change = 100 * (m[key]["rms"] / base.metrics()[key]["rms"] - 1) if base is not None else np.nan
-                rows.append((name, label, quantity, m[key]["rms"], m[key]["peak"], change))
+                iso = (np.nan, np.nan, np.nan)
+                if quantity == "acceleration" and label in COMFORT_SIGNALS:
+                    c = comfort(r[key], fs, WK)
+                    iso = (c.weighted_rms, c.vdv, c.crest_factor)
+                rows.append((name, label, quantity, m[key]["rms"], m[key]["peak"], change, *iso))
     return rows
 
 
@@ -164,7 +176,7 @@ def _range(r, gear):
 def findings(results: dict[str, SimulationResult]) -> tuple[str, list[dict]]:
     """Our numbers beside each claim of the paper's section 4 and conclusions."""
     rows = metrics_rows(results)
-    change = {(c, s, q): ch for c, s, q, _, _, ch in rows}
+    change = {(c, s, q): ch for c, s, q, _, _, ch, *_ in rows}
     claims = []
 
     def improves(ctrl, sig, q):
@@ -255,9 +267,11 @@ def run(params: ModelParameters, scenario: Scenario, controllers: list[Controlle
                           tmp / "fig12_road_profile.png", tmp / "fig12_road_profile.csv")
         plot_memberships(tmp / "fig10_memberships.png", tmp / "fig10_memberships.csv")
         rows = metrics_rows(results)
-        header = ["controller", "signal", "quantity", "rms", "peak", "rms_change_vs_passive_pct"]
-        write_csv(tmp / "metrics.csv", header, rows)
-        md_rows = [(c, s, q, f"{r:.4g}", f"{p:.4g}", f"{ch:+.1f}") for c, s, q, r, p, ch in rows]
+        write_csv(tmp / "metrics.csv", METRIC_HEADER, [["" if isinstance(v, float) and np.isnan(v) else v for v in row]
+                                                       for row in rows])
+        iso = lambda v, fmt: "" if np.isnan(v) else format(v, fmt)  # noqa: E731
+        md_rows = [(c, s, q, f"{r:.4g}", f"{p:.4g}", f"{ch:+.1f}", iso(w, ".4g"), iso(v, ".4g"), iso(cf, ".3g"))
+                   for c, s, q, r, p, ch, w, v, cf in rows]
         text, claims = findings(results)
         figures = [f"![Fig. {num}](fig{num}_{sig}.png)" for num, sig, *_ in FIGURES]
         figures += [f"![{name}]({name}.png)" for name in ("fig21_voltage_fuzzy", "fig22_voltage_pid", "fig23_forces")
@@ -267,7 +281,8 @@ def run(params: ModelParameters, scenario: Scenario, controllers: list[Controlle
             + "Our findings beside the paper's section 4 and conclusions, each claim checked by the numbers "
             + "of this run (RMS and peak over the whole window, SPEC §4).\n\n" + text
             + "\n## Metrics\n\nSI units (m, rad, m/s^2, rad/s^2); `metrics.csv` has the same.\n\n"
-            + markdown_table(["controller", "signal", "quantity", "RMS", "peak", "RMS vs passive [%]"], md_rows)
+            + markdown_table(["controller", "signal", "quantity", "RMS", "peak", "RMS vs passive [%]",
+                              "Wk RMS [m/s^2]", "VDV [m/s^1.75]", "crest factor"], md_rows)
             + "\n## Figures\n\nFuzzy controller: ![Fig. 9](fig09_fuzzy_surface.png) ![Fig. 10](fig10_memberships.png)\n\n"
             + "Runway (the paper's Fig. 12 is missing; SPEC §4): ![Fig. 12](fig12_road_profile.png)\n\n"
             + "\n\n".join(figures) + "\n")

@@ -36,6 +36,7 @@ from dataclasses import dataclass
 import control
 import numpy as np
 
+from sim.linear import structural
 from sim.model import NumericModel
 from sim.mr_damper import sine_response
 from sim.parameters import ModelParameters
@@ -76,18 +77,10 @@ def linear_system(model: NumericModel, damping: Damping | None = None, small_sig
     E, acc_ok = _output_rows(model)
     S = model.S
     if damping is not None:
-        K_t = model.K + S.T @ np.diag(damping.stiffness) @ S
-        C_t = model.C + S.T @ np.diag(damping.viscous) @ S
+        lin = structural(model, damping.stiffness, damping.viscous)
+        A = lin.A
+        B = np.hstack([lin.B_ground, lin.B_force]) if force_inputs else lin.B_ground
         nx = 2 * n
-        A = np.zeros((nx, nx))
-        B = np.zeros((nx, ng + (nf if force_inputs else 0)))
-        A[:n, n:] = np.eye(n)
-        B[:n, :ng] = E
-        A[n:, :n] = -Minv @ K_t
-        A[n:, n:] = -Minv @ C_t
-        B[n:, :ng] = Minv @ (model.B_g - C_t @ E)
-        if force_inputs:
-            B[n:, ng:] = Minv @ model.B_F
         states = [f"{c}" for c in model.coordinates] + [f"v_{c}" for c in model.coordinates]
     else:
         p = small_signal.damper

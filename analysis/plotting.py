@@ -20,7 +20,7 @@ def style_for(name: str, index: int = 0) -> dict:
     if name in CONTROLLER_STYLE:
         return dict(CONTROLLER_STYLE[name])
     cycle = ["tab:green", "tab:orange", "tab:purple", "tab:brown", "tab:olive", "tab:cyan", "tab:pink"]
-    return dict(linestyle="-.", color=cycle[index % len(cycle)], label=name)
+    return dict(linestyle="-.", color=cycle[index % len(cycle)], label=name[:1].upper() + name[1:])
 
 
 def save(fig, path) -> None:

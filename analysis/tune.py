@@ -69,3 +69,44 @@ def run(params: ModelParameters, scenario: Scenario, settings: PSOSettings, out:
             + "\n" + markdown_table(["gain", "PSO", "DE", "Table 2"], rows)
             + "\n![convergence](convergence.png)\n")
     return summary
+
+
+def run_law(params: ModelParameters, scenario: Scenario, law_name: str, settings: PSOSettings, out: Path,
+            progress: bool = True) -> dict:
+    """PSO of a semi-active law's gains (sim.controllers.semi_active) with the same fitness."""
+    from sim.controllers.semi_active import by_name
+    from sim.tuning import tune_law
+
+    template = by_name(law_name)
+    if template is None or not hasattr(template, "bounds"):
+        from sim.errors import MrgearError
+        raise MrgearError(f"law '{law_name}' has no tunable gains (pid, skyhook-continuous, hybrid)")
+    t0 = time.perf_counter()
+    res = tune_law(params, scenario, template, settings, progress=progress)
+    elapsed = time.perf_counter() - t0
+    lower, upper = template.bounds()
+    names = [f"x{i}" for i in range(len(lower))]
+    if law_name == "hybrid":
+        names = ["alpha", "gain1", "gain2", "gain3"]
+    elif law_name == "skyhook-continuous":
+        names = ["gain1", "gain2", "gain3"]
+    summary = {"law": law_name, "best_fitness": res.best_f, "best": dict(zip(names, res.best_x.tolist())),
+               "evaluations": res.evaluations, "elapsed_s": elapsed, "seed": settings.seed}
+    with atomic_output_dir(out) as tmp:
+        write_json(tmp / "tune.json", summary)
+        write_csv(tmp / "best_gains.csv", ["gain", "value", "lower", "upper"], zip(names, res.best_x, lower, upper))
+        write_csv(tmp / "convergence.csv", ["iteration", "best_fitness"], enumerate(res.history))
+        fig, ax = plt.subplots(figsize=(7, 4))
+        ax.plot(np.arange(len(res.history)), res.history)
+        ax.axhline(1.0, color="k", lw=0.8, label="passive (J = 1)")
+        ax.set_xlabel("iteration [-]")
+        ax.set_ylabel("fitness J [-]")
+        ax.set_title(f"PSO tuning of {law_name}")
+        ax.grid(alpha=0.3)
+        ax.legend()
+        save(fig, tmp / "convergence.png")
+        (tmp / "tune.md").write_text(f"# PSO tuning of {law_name}\n\nJ = {res.best_f:.4f} after {res.evaluations} "
+                                     f"evaluations ({elapsed:.1f} s).\n\n"
+                                     + markdown_table(["gain", "value"], [(n, f"{v:.4g}") for n, v in zip(names, res.best_x)])
+                                     + "\n![convergence](convergence.png)\n")
+    return summary

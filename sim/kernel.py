@@ -30,7 +30,8 @@ import numpy as np
 from numba import njit, prange
 
 from .controllers.fuzzy import mamdani_voltage
-from .controllers.kinds import CONSTANT, FUZZY, PID_HEAVISIDE
+from .controllers.kinds import (CONSTANT, FUZZY, GROUNDHOOK, HYBRID, LQR_CLIPPED, PID_HEAVISIDE, SKYHOOK_CONTINUOUS,
+                               SKYHOOK_ON_OFF)
 from .mr_damper import ETA, bouc_wen, bouc_wen_dzdz, bouc_wen_growth, bouc_wen_rate_bound
 
 # Status codes returned by a run.
@@ -157,27 +158,34 @@ def _deriv(x, xg, xgd, vcmd, n, nf, ng, g_rows, g_cols, g_vals, s_rows, s_cols, 
         dx[n + g_rows[k]] += g_vals[k] * w[g_cols[k]]
 
 
+@njit(cache=True, inline="always")
+def _heaviside(fc, f, vmax):
+    """Eqs (7)-(8): v = Vmax/2 (1 + sgn((f_c - f) f))."""
+    arg = (fc - f) * f
+    sgn = 1.0 if arg > 0 else (-1.0 if arg < 0 else 0.0)
+    return 0.5 * vmax * (1.0 + sgn)
+
+
 @njit(cache=True, error_model="numpy")
-def _control(kind, p, table, cstate, top, top_rate, force, v_limit, ts, nf, vcmd, fc_out):
+def _control(kind, p, table, cstate, top, top_rate, stroke_rate, force, x, xg, n, ng, v_limit, ts, nf, vcmd, fc_out):
     """One controller sample: set vcmd (V) from the measurements; update cstate.
 
     ``top``/``top_rate``: displacement (m) and velocity (m/s) of each damper's
-    top point; ``force``: measured gear force (N); ``ts``: sample period (s).
+    top point; ``stroke_rate`` (m/s, extension positive); ``force``: measured
+    gear force (N); ``x``: the plant state; ``xg``: runway displacements (m);
+    ``ts``: sample period (s).  Parameter layouts: sim.controllers.
     """
+    for i in range(nf):
+        fc_out[i] = 0.0
     if kind == CONSTANT:
         for i in range(nf):
             vcmd[i] = p[i]
-            fc_out[i] = 0.0
     elif kind == PID_HEAVISIDE:
         # SPEC §5: e = 0 - top displacement; U = Kp e + Ki int(e) + Kd de/dt (eq. 20);
         # desired force f_c = -U (sim.controllers.pid documents and tests the sign);
         # v = Vmax/2 (1 + sgn((f_c - f) f)) (eqs 7-8).
         tau = p[4 * nf]
         for i in range(nf):
-            kp = p[4 * i]
-            ki = p[4 * i + 1]
-            kd = p[4 * i + 2]
-            vmax = p[4 * i + 3]
             e = -top[i]
             if cstate[3 * i + 2] != cstate[3 * i + 2]:  # first sample: no previous error
                 cstate[3 * i + 2] = e
@@ -185,17 +193,48 @@ def _control(kind, p, table, cstate, top, top_rate, force, v_limit, ts, nf, vcmd
             # First-order filtered derivative of e, tau de_f/dt + de_f = de/dt (backward Euler).
             cstate[3 * i + 1] = (tau * cstate[3 * i + 1] + (e - cstate[3 * i + 2])) / (tau + ts)
             cstate[3 * i + 2] = e
-            u_pid = kp * e + ki * cstate[3 * i] + kd * cstate[3 * i + 1]
-            fc = -u_pid
+            fc = -(p[4 * i] * e + p[4 * i + 1] * cstate[3 * i] + p[4 * i + 2] * cstate[3 * i + 1])
             fc_out[i] = fc
-            arg = (fc - force[i]) * force[i]
-            sgn = 1.0 if arg > 0 else (-1.0 if arg < 0 else 0.0)
-            vcmd[i] = 0.5 * vmax * (1.0 + sgn)
+            vcmd[i] = _heaviside(fc, force[i], p[4 * i + 3])
     elif kind == FUZZY:
         # p = [gain_x, gain_v]; table = Table 1 as output-set indices (sim.controllers.fuzzy).
         for i in range(nf):
             vcmd[i] = mamdani_voltage(p[0] * top[i], p[1] * top_rate[i], table)
-            fc_out[i] = 0.0
+    elif kind == SKYHOOK_ON_OFF:
+        # p = [Vmax_i]: on when the body's velocity and the stroke rate agree (sim.controllers.semi_active)
+        for i in range(nf):
+            vcmd[i] = p[i] if top_rate[i] * stroke_rate[i] > 0 else 0.0
+    elif kind == SKYHOOK_CONTINUOUS:
+        # p = [gain_i (V s/m), Vmax_i]
+        for i in range(nf):
+            on = top_rate[i] * stroke_rate[i] > 0
+            vcmd[i] = min(p[i] * abs(top_rate[i]), p[nf + i]) if on else 0.0
+    elif kind == GROUNDHOOK:
+        # p = [Vmax_i]: on when the wheel's velocity opposes the stroke rate
+        for i in range(nf):
+            wheel = top_rate[i] - stroke_rate[i]
+            vcmd[i] = p[i] if -wheel * stroke_rate[i] > 0 else 0.0
+    elif kind == HYBRID:
+        # p = [alpha, gain_i (V s/m), Vmax_i]
+        alpha = p[0]
+        for i in range(nf):
+            wheel = top_rate[i] - stroke_rate[i]
+            sky = top_rate[i] if top_rate[i] * stroke_rate[i] > 0 else 0.0
+            gnd = -wheel if -wheel * stroke_rate[i] > 0 else 0.0
+            vcmd[i] = min(p[1 + i] * abs(alpha * sky + (1.0 - alpha) * gnd), p[1 + nf + i])
+    elif kind == LQR_CLIPPED:
+        # p = [Vmax_i (nf), K (nf x 2n, row-major), E (n x ng, row-major)]: f_c = -K [q, qd - E xg]
+        k0 = nf
+        e0 = nf + nf * 2 * n
+        for i in range(nf):
+            acc = 0.0
+            for j in range(n):
+                shifted = x[n + j]
+                for g in range(ng):
+                    shifted -= p[e0 + j * ng + g] * xg[g]
+                acc += p[k0 + i * 2 * n + j] * x[j] + p[k0 + i * 2 * n + n + j] * shifted
+            fc_out[i] = -acc
+            vcmd[i] = _heaviside(-acc, force[i], p[i])
     for i in range(nf):
         vcmd[i] = min(max(vcmd[i], 0.0), v_limit)
 
@@ -341,7 +380,8 @@ def run_one(g_rows, g_cols, g_vals, n, nf, ng, S, A_top, damper_p, scaling, xg_g
             for m in range(a_vals.shape[0]):
                 top[a_rows[m]] += a_vals[m] * x[a_cols[m]]
                 top_rate[a_rows[m]] += a_vals[m] * x[n + a_cols[m]]
-            _control(ctrl_kind, ctrl_p, ctrl_table, cstate, top, top_rate, force, v_limit, ts, nf, vcmd, fc)
+            _control(ctrl_kind, ctrl_p, ctrl_table, cstate, top, top_rate, stroke_rate, force, x, xg_grid[j2], n, ng,
+                     v_limit, ts, nf, vcmd, fc)
             for i in range(nf):  # only the voltage filter's rate depends on the new command
                 k1[2 * n + 2 * nf + i] = -eta * (x[2 * n + 2 * nf + i] - vcmd[i])
         if k % rec_every == 0:

@@ -131,7 +131,167 @@ class Runway:
         return sorted({b for p in self.tires for c in p.components for b in c.breakpoints()})
 
 
-@lru_cache(maxsize=16)
+# ------------------------------------------------------------------ runways in space
+
+#: ISO 8608 displacement PSD at n0 = 0.1 cycles/m, geometric mean of each class, m^3.
+ISO8608_GD_N0 = {"A": 16e-6, "B": 64e-6, "C": 256e-6, "D": 1024e-6, "E": 4096e-6,
+                 "F": 16384e-6, "G": 65536e-6, "H": 262144e-6}
+ISO8608_N0 = 0.1  # cycles/m
+TRACKS = ("left", "right")
+
+
+@dataclass(frozen=True)
+class Roughness:
+    """ISO 8608 random roughness, ``Gd(n) = Gd(n0) (n/n0)^-2``, on two wheel tracks.
+
+    Each track is a sum of ``components`` cosines at log-spaced spatial
+    frequencies in [n_min, n_max] cycles/m with amplitudes ``sqrt(2 Gd(n) dn)``
+    and seeded random phases (the tracks independent of each other), so height
+    and slope are analytic and a seed always gives the same runway.
+    """
+
+    runway_class: str = "C"
+    seed: int = 0
+    n_min: float = 0.01
+    n_max: float = 10.0
+    components: int = 300
+
+    def spectrum(self):
+        edges = np.geomspace(self.n_min, self.n_max, self.components + 1)
+        n = np.sqrt(edges[:-1] * edges[1:])
+        gd = ISO8608_GD_N0[self.runway_class] * (n / ISO8608_N0) ** -2
+        amplitude = np.sqrt(2 * gd * np.diff(edges))
+        rng = np.random.default_rng(self.seed)
+        phases = rng.uniform(0, 2 * np.pi, (len(TRACKS), len(n)))
+        return n, amplitude, phases
+
+    #: Spatial grid of the cosine sum, m.  Between grid points height and slope are
+    #: interpolated by cubic Hermite polynomials from their exact grid values; at the
+    #: shortest wavelength (0.1 m) the relative error is (2 pi n ds)^4 / 384 ~ 2e-5.
+    grid_step: float = 0.005
+
+    def exact(self, s: np.ndarray, track: str) -> tuple[np.ndarray, np.ndarray]:
+        """Height (m) and slope (-) by summing every cosine at each position."""
+        n, amplitude, phases = _spectrum(self)
+        phase = phases[TRACKS.index(track)]
+        h = np.empty_like(s)
+        dh = np.empty_like(s)
+        slope_amplitude = 2 * np.pi * n * amplitude
+        for lo in range(0, len(s), 4096):  # blocks keep the (samples x components) array small
+            arg = 2 * np.pi * np.outer(s[lo:lo + 4096], n) + phase
+            # numpy's own reduction, not BLAS: its summation order does not depend on the
+            # thread count, so a Dask worker and the local process get the same bits
+            h[lo:lo + 4096] = (np.cos(arg) * amplitude).sum(axis=1)
+            dh[lo:lo + 4096] = -(np.sin(arg) * slope_amplitude).sum(axis=1)
+        return h, dh
+
+    def height_and_slope(self, s: np.ndarray, track: str) -> tuple[np.ndarray, np.ndarray]:
+        """Height and slope at positions s (m), from the exact values on a fine grid."""
+        s = np.asarray(s, float)
+        if s.size < 64:
+            return self.exact(s, track)
+        lo = np.floor(s.min() / self.grid_step) - 1
+        hi = np.ceil(s.max() / self.grid_step) + 1
+        grid = np.arange(lo, hi + 1) * self.grid_step
+        gh, gdh = self.exact(grid, track)
+        pos = (s - grid[0]) / self.grid_step
+        j = np.clip(pos.astype(int), 0, len(grid) - 2)
+        tau = pos - j
+        t2, t3 = tau * tau, tau * tau * tau
+        d = self.grid_step
+        h = ((2 * t3 - 3 * t2 + 1) * gh[j] + (t3 - 2 * t2 + tau) * d * gdh[j]
+             + (-2 * t3 + 3 * t2) * gh[j + 1] + (t3 - t2) * d * gdh[j + 1])
+        dh = ((6 * t2 - 6 * tau) * (gh[j] - gh[j + 1]) / d + (3 * t2 - 4 * tau + 1) * gdh[j]
+              + (3 * t2 - 2 * tau) * gdh[j + 1])
+        return h, dh
+
+
+@lru_cache(maxsize=32)
+def _spectrum(roughness: Roughness):
+    return roughness.spectrum()
+
+
+@dataclass(frozen=True)
+class Event:
+    """A discrete runway feature at ``position`` (m along the runway) on ``track`` ('both', 'left', 'right').
+
+    kind 'bump': 1-cosine of ``height`` over ``length``; 'pothole': the same downwards
+    (``height`` is its depth); 'step': rises by ``height`` over a half-cosine ramp of ``length``.
+    """
+
+    kind: str
+    position: float
+    length: float
+    height: float
+    track: str = "both"
+
+    def height_and_slope(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        u = (s - self.position) / self.length
+        inside = (u >= 0) & (u <= 1)
+        if self.kind in ("bump", "pothole"):
+            sign = 1.0 if self.kind == "bump" else -1.0
+            h = np.where(inside, 0.5 * self.height * (1 - np.cos(2 * np.pi * u)), 0.0) * sign
+            dh = np.where(inside, 0.5 * self.height * 2 * np.pi / self.length * np.sin(2 * np.pi * u), 0.0) * sign
+        else:  # step
+            h = np.where(u > 1, self.height, np.where(inside, 0.5 * self.height * (1 - np.cos(np.pi * u)), 0.0))
+            dh = np.where(inside, 0.5 * self.height * np.pi / self.length * np.sin(np.pi * u), 0.0)
+        return h, dh
+
+
+@dataclass(frozen=True)
+class SpatialRunway:
+    """A runway in space, read by each tire at its own distance behind the nose gear.
+
+    The nose gear is at ``start + speed t + acceleration t^2 / 2`` (m); tire i
+    reads track ``tire_tracks[i]`` at ``tire_offsets[i]`` metres behind it, so
+    front and rear tires on one track see the same bumps a wheelbase apart in
+    space and ``wheelbase / speed`` apart in time.  Ground velocity is the
+    track's slope times the taxi speed, exactly.
+    """
+
+    tire_offsets: tuple[float, ...]
+    tire_tracks: tuple[str, ...]
+    speed: float
+    acceleration: float = 0.0
+    start: float = 0.0
+    roughness: Roughness | None = None
+    events: tuple[Event, ...] = ()
+
+    def _profile(self, t: np.ndarray, kind: str) -> np.ndarray:
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        nose = self.start + self.speed * t + 0.5 * self.acceleration * t * t
+        v = self.speed + self.acceleration * t
+        out = np.zeros((len(t), len(self.tire_offsets)))
+        for i, (offset, track) in enumerate(zip(self.tire_offsets, self.tire_tracks)):
+            s = nose - offset
+            h = np.zeros_like(s)
+            dh = np.zeros_like(s)
+            if self.roughness is not None:
+                rh, rdh = self.roughness.height_and_slope(s, track)
+                h += rh
+                dh += rdh
+            for ev in self.events:
+                if ev.track in ("both", track):
+                    eh, edh = ev.height_and_slope(s)
+                    h += eh
+                    dh += edh
+            out[:, i] = h if kind == "displacement" else dh * v
+        return out
+
+    def displacement(self, t) -> np.ndarray:
+        return self._profile(t, "displacement")
+
+    def velocity(self, t) -> np.ndarray:
+        return self._profile(t, "velocity")
+
+    def sample(self, dt: float, n_steps: int):
+        return _sampled(self, float(dt), int(n_steps))
+
+    def breakpoints(self) -> list[float]:
+        return []  # events are smooth in height and slope except at their ends; the reference solver copes
+
+
+@lru_cache(maxsize=64)
 def _sampled(runway: Runway, dt: float, n_steps: int) -> tuple[np.ndarray, np.ndarray]:
     t = np.arange(2 * n_steps + 1) * (0.5 * dt)
     xg, xgd = runway.displacement(t), runway.velocity(t)
@@ -203,6 +363,53 @@ def _component(source, where, c):
     raise ScenarioError(f"{source}: [{where}] type = {kind!r}: unknown component type (known: sine, bump)")
 
 
+def aircraft_tires(geometry: dict[str, float], nose_track: str = "left"):
+    """Offsets behind the nose gear and tracks of the aircraft10 tires (front, rear-left, rear-right)."""
+    wheelbase = geometry["a"] + geometry["b"]
+    return (0.0, wheelbase, wheelbase), (nose_track, "left", "right")
+
+
+def _spatial_runway(source, raw, geometry, n_inputs, speed, accel):
+    rw = raw["runway"]
+    _only(source, "runway", rw, {"type", "class", "seed", "nose_track", "start", "components", "n_min", "n_max"})
+    if n_inputs != 3 or not {"a", "b"} <= set(geometry):
+        raise ScenarioError(f"{source}: spatial runways are laid out for the 3-tire aircraft (geometry a, b)")
+    nose_track = rw.get("nose_track", "left")
+    if nose_track not in TRACKS:
+        raise ScenarioError(f"{source}: [runway] nose_track = {nose_track!r}: must be 'left' or 'right'")
+    roughness = None
+    if rw["type"] == "iso8608":
+        cls = rw.get("class")
+        if cls not in ISO8608_GD_N0:
+            raise ScenarioError(f"{source}: [runway] class = {cls!r}: unknown ISO 8608 class (A-H)")
+        seed = rw.get("seed", 0)
+        if isinstance(seed, bool) or not isinstance(seed, int):
+            raise ScenarioError(f"{source}: [runway] seed = {seed!r}: must be an integer")
+        n_min = _num(source, "runway", "n_min", rw, positive=True, default=0.01)
+        n_max = _num(source, "runway", "n_max", rw, positive=True, default=10.0)
+        if n_max <= n_min:
+            raise ScenarioError(f"{source}: [runway] n_max = {n_max} must exceed n_min = {n_min}")
+        roughness = Roughness(cls, seed, n_min, n_max, int(_num(source, "runway", "components", rw, positive=True, default=300)))
+    events = []
+    for i, ev in enumerate(raw.get("event", [])):
+        where = f"event {i + 1}"
+        _only(source, where, ev, {"type", "position", "length", "height", "depth", "track"})
+        kind = ev.get("type")
+        if kind not in ("bump", "pothole", "step"):
+            raise ScenarioError(f"{source}: [{where}] type = {kind!r}: unknown (bump, pothole, step)")
+        size_key = "depth" if kind == "pothole" else "height"
+        track = ev.get("track", "both")
+        if track not in ("both",) + TRACKS:
+            raise ScenarioError(f"{source}: [{where}] track = {track!r}: must be both, left or right")
+        events.append(Event(kind, _num(source, where, "position", ev),
+                            _num(source, where, "length", ev, positive=True),
+                            _num(source, where, size_key, ev, positive=kind == "pothole"), track))
+    offsets, tracks = aircraft_tires(geometry, nose_track)
+    runway = SpatialRunway(offsets, tracks, speed, accel, _num(source, "runway", "start", rw, default=0.0),
+                           roughness, tuple(events))
+    return runway, {"wheelbase_delay_s": offsets[1] / speed}
+
+
 def load_scenario(path: str | Path | None, geometry: dict[str, float], n_inputs: int) -> Scenario:
     """Read a scenario TOML file.
 
@@ -220,18 +427,24 @@ def load_scenario(path: str | Path | None, geometry: dict[str, float], n_inputs:
         raw = tomllib.loads(path.read_text())
     except tomllib.TOMLDecodeError as err:
         raise ScenarioError(f"{source}: not valid TOML: {err}") from None
-    _only(source, "top level", raw, {"scenario", "runway", "tire"})
+    _only(source, "top level", raw, {"scenario", "runway", "tire", "event"})
     head = raw.get("scenario", {})
-    _only(source, "scenario", head, {"name", "duration", "taxi_speed", "description"})
+    _only(source, "scenario", head, {"name", "duration", "taxi_speed", "taxi_acceleration", "description"})
     duration = _num(source, "scenario", "duration", head, positive=True)
     speed = _num(source, "scenario", "taxi_speed", head, positive=True)
+    accel = _num(source, "scenario", "taxi_acceleration", head, default=0.0)
+    if speed + accel * duration < 0:
+        raise ScenarioError(f"{source}: [scenario] taxi_acceleration = {accel}: the aircraft would stop and reverse "
+                            f"before {duration} s")
     name = head.get("name", path.stem)
     if "runway" in raw and "tire" in raw:
         raise ScenarioError(f"{source}: give either [runway] or [[tire]] tables, not both")
-    if "runway" in raw:
+    if "runway" in raw and raw["runway"].get("type") in ("iso8608", "smooth"):
+        runway, notes = _spatial_runway(source, raw, geometry, n_inputs, speed, accel)
+    elif "runway" in raw:
         rw = raw["runway"]
         if rw.get("type") != "paper":
-            raise ScenarioError(f"{source}: [runway] type = {rw.get('type')!r}: unknown (known: paper)")
+            raise ScenarioError(f"{source}: [runway] type = {rw.get('type')!r}: unknown (known: paper, iso8608, smooth)")
         _only(source, "runway", rw, {"type", "amplitude", "frequency", "front_onset", "rear_offset"})
         if n_inputs != 3 or not {"a", "b"} <= set(geometry):
             raise ScenarioError(f"{source}: the 'paper' runway needs a 3-tire model with geometry a, b")

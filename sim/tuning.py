@@ -58,6 +58,24 @@ class PIDFitness:
         return (batch.rms[:, self.columns] / self.passive_rms).mean(axis=1)
 
 
+class LawFitness(PIDFitness):
+    """The same fitness for any law that maps a gain vector to itself (``from_vector``)."""
+
+    def __init__(self, params: ModelParameters, scenario: Scenario, template):
+        super().__init__(params, scenario, template)
+
+    def kernel_params(self, gains: np.ndarray) -> np.ndarray:
+        return np.array([self.template.from_vector(g).kernel_params(3) for g in np.atleast_2d(gains)])
+
+
+def tune_law(params: ModelParameters, scenario: Scenario, template, settings: PSOSettings = PSOSettings(),
+             progress: bool = True) -> PSOResult:
+    """PSO over ``template.bounds()`` (skyhook, hybrid, ...): same fitness, same batch evaluation."""
+    lower, upper = template.bounds()
+    return minimize(LawFitness(params, scenario, template), lower, upper, settings, progress=progress,
+                    label=f"PSO {template.name}")
+
+
 @dataclass
 class TuningResult:
     pso: PSOResult

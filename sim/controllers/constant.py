@@ -30,3 +30,14 @@ class ConstantVoltage(Controller):
 def Passive(**kw) -> ConstantVoltage:
     """SPEC §5: no voltage on any gear."""
     return ConstantVoltage(voltage=0.0, **kw)
+
+
+@dataclass(frozen=True)
+class PassiveOn(ConstantVoltage):
+    """A constant voltage, by default the full 5 V: the stiffest passive damper."""
+
+    voltage: float | tuple = 5.0
+
+    @property
+    def name(self) -> str:  # type: ignore[override]
+        return "passive-on"

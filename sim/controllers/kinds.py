@@ -3,4 +3,8 @@
 CONSTANT = 0
 PID_HEAVISIDE = 1
 FUZZY = 2
-SKYHOOK = 3  # reserved for semi-active laws beyond the paper
+SKYHOOK_ON_OFF = 3
+SKYHOOK_CONTINUOUS = 4
+GROUNDHOOK = 5
+HYBRID = 6
+LQR_CLIPPED = 7

@@ -1,8 +1,173 @@
-"""Classic semi-active laws beyond the paper (placeholder registry, filled below)."""
+"""Classic semi-active laws beyond the paper, each run by the compiled kernel.
+
+Signs (SPEC §3): the stroke s is extension positive, the damper force F acts
+-F on the fuselage (top) and +F on the wheel (bottom); a damper can only
+produce F with the sign of the stroke rate ds/dt.  With v_b the top point's
+(body) velocity and v_w = v_b - ds/dt the wheel's:
+
+* **skyhook** wants -c v_b on the body: possible when v_b ds/dt > 0.
+  On-off: Vmax then, else 0.  Continuous: ``min(g |v_b|, Vmax)`` then.
+* **groundhook** wants -c v_w on the wheel: possible when -v_w ds/dt > 0.
+* **hybrid**: ``min(g |alpha s_sky + (1 - alpha) s_gnd|, Vmax)`` with
+  s_sky = v_b and s_gnd = -v_w where each is possible, 0 where not.
+* **LQR clipped-optimal**: LQR on the structural linear model with the damper
+  forces as inputs gives the desired forces f_c = -K [q, v]; the Heaviside law
+  of eq. (8) turns them into voltages.
+* **passive-on**: a constant Vmax.
+
+Each law's tunable gains are a vector (``to_vector``/``from_vector`` with
+``bounds``), so the PSO of sim.pso tunes them like the PID gains.
+"""
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
 
-def by_name(name: str):
-    """The semi-active law called ``name`` with default gains, or None."""
+import numpy as np
+
+from . import kinds
+from .base import Controller, per_gear
+from .constant import PassiveOn
+
+DEFAULT_VMAX = 5.0  # V, the MR damper's full range
+
+
+@dataclass(frozen=True)
+class SkyhookOnOff(Controller):
+    vmax: tuple | float = DEFAULT_VMAX
+    name = "skyhook"
+
+    def kernel_kind(self):
+        return kinds.SKYHOOK_ON_OFF
+
+    def kernel_params(self, n_forces):
+        return per_gear(self.vmax, n_forces, "SkyhookOnOff.vmax")
+
+
+@dataclass(frozen=True)
+class SkyhookContinuous(Controller):
+    """v = min(gain |v_body|, Vmax) when skyhook is possible; gain in V s/m."""
+
+    gain: tuple | float = 100.0
+    vmax: tuple | float = DEFAULT_VMAX
+    name = "skyhook-continuous"
+
+    def kernel_kind(self):
+        return kinds.SKYHOOK_CONTINUOUS
+
+    def kernel_params(self, n_forces):
+        return np.concatenate([per_gear(self.gain, n_forces, "gain"), per_gear(self.vmax, n_forces, "vmax")])
+
+    @staticmethod
+    def bounds(n_forces=3):
+        return np.zeros(n_forces), np.full(n_forces, 2000.0)
+
+    def from_vector(self, v):
+        return SkyhookContinuous(gain=tuple(v), vmax=self.vmax, sample_rate=self.sample_rate, v_limit=self.v_limit)
+
+
+@dataclass(frozen=True)
+class Groundhook(Controller):
+    vmax: tuple | float = DEFAULT_VMAX
+    name = "groundhook"
+
+    def kernel_kind(self):
+        return kinds.GROUNDHOOK
+
+    def kernel_params(self, n_forces):
+        return per_gear(self.vmax, n_forces, "Groundhook.vmax")
+
+
+@dataclass(frozen=True)
+class Hybrid(Controller):
+    """alpha = 1 is continuous skyhook, alpha = 0 continuous groundhook."""
+
+    alpha: float = 0.7
+    gain: tuple | float = 100.0
+    vmax: tuple | float = DEFAULT_VMAX
+    name = "hybrid"
+
+    def kernel_kind(self):
+        return kinds.HYBRID
+
+    def kernel_params(self, n_forces):
+        return np.concatenate([[self.alpha], per_gear(self.gain, n_forces, "gain"), per_gear(self.vmax, n_forces, "vmax")])
+
+    @staticmethod
+    def bounds(n_forces=3):
+        return np.zeros(1 + n_forces), np.concatenate([[1.0], np.full(n_forces, 2000.0)])
+
+    def from_vector(self, v):
+        return Hybrid(alpha=float(v[0]), gain=tuple(v[1:]), vmax=self.vmax, sample_rate=self.sample_rate, v_limit=self.v_limit)
+
+
+@dataclass(frozen=True)
+class LQRClipped(Controller):
+    """LQR desired forces through the Heaviside law of eq. (8).
+
+    ``gains``: (forces, 2n) matrix K on the state [q, v]; ``E``: (n, inputs), so
+    the kernel forms v = qd - E x_g.  Build it with :func:`design_lqr`.
+    """
+
+    gains: np.ndarray = field(default_factory=lambda: np.zeros((3, 20)))
+    E: np.ndarray = field(default_factory=lambda: np.zeros((10, 3)))
+    vmax: tuple | float = DEFAULT_VMAX
+    name = "lqr"
+
+    def kernel_kind(self):
+        return kinds.LQR_CLIPPED
+
+    def kernel_params(self, n_forces):
+        return np.concatenate([per_gear(self.vmax, n_forces, "vmax"), np.ravel(self.gains), np.ravel(self.E)])
+
+
+#: LQR outputs and the scale that makes each one count (1/scale^2 weight).
+LQR_OUTPUTS = {"x": 1.0, "theta": 1.0, "beta": 1.0, "xp1": 1.0, "xp2": 1.0}
+
+
+def design_lqr(model, outputs: dict[str, float] | None = None, force_weight: float = 1e-7,
+               vmax=DEFAULT_VMAX, **kw) -> LQRClipped:
+    """LQR on the structural model (dampers as force inputs) weighing accelerations.
+
+    J = int( sum_o (a_o / scale_o)^2 + force_weight |F|^2 ) dt with a_o the
+    acceleration of coordinate o, in SI units (force_weight in 1/N^2 per
+    (m/s^2)^2 of output).  The accelerations depend on F directly, so the cost
+    has a cross term; python-control's ``lqr(A, B, Q, R, N)`` takes it.
+    """
+    import control
+
+    outputs = LQR_OUTPUTS if outputs is None else outputs
+    ss = structural(model)
+    n = model.n
+    rows = [model.index(o) for o in outputs]
+    Cz = ss.A[n:][rows]
+    Dz = ss.B_force[n:][rows]
+    W = np.diag([1.0 / s ** 2 for s in outputs.values()])
+    Q = Cz.T @ W @ Cz
+    R = Dz.T @ W @ Dz + force_weight * np.eye(Dz.shape[1])
+    N = Cz.T @ W @ Dz
+    # a tiny state weight keeps (A, Q) detectable on the rigid-body-free but undamped directions
+    Q = Q + 1e-9 * np.eye(Q.shape[0])
+    K, _, _ = control.lqr(ss.A, ss.B_force, Q, R, N)
+    return LQRClipped(gains=np.asarray(K), E=ss.E, vmax=vmax, **kw)
+
+
+from ..linear import structural  # noqa: E402  (after the classes: keeps the module readable top-down)
+
+
+def by_name(name: str, model=None):
+    """A law by its CLI name with default gains, or None."""
+    simple = {
+        "skyhook": SkyhookOnOff, "skyhook-onoff": SkyhookOnOff, "skyhook-continuous": SkyhookContinuous,
+        "groundhook": Groundhook, "hybrid": Hybrid,
+    }
+    if name in simple:
+        return simple[name]()
+    if name == "passive-on":
+        return PassiveOn(voltage=DEFAULT_VMAX)
+    if name == "lqr":
+        if model is None:
+            from ..parameters import load_parameters
+            model = load_parameters().numeric()
+        return design_lqr(model)
     return None
