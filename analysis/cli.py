@@ -75,10 +75,12 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    from derive.description import ModelDescriptionError
+
     args = build_parser().parse_args(argv)
     try:
         args.func(args)
-    except MrgearError as err:
+    except (MrgearError, ModelDescriptionError) as err:
         print(f"mrgear {args.command}: error: {err}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from sim.errors import MrgearError
+
 from .cli_sim import RESULTS, add_common, controller_from_name, load_case, parse_floats, positive_float, positive_int
 
 
@@ -39,6 +41,8 @@ def cmd_freq(args) -> None:
 
     from . import freq_report
 
+    if args.fmin >= args.fmax:
+        raise MrgearError(f"--fmin {args.fmin} must be below --fmax {args.fmax}")
     params = load_parameters(args.params, "aircraft10")
     summary = freq_report.run(params, args.out, voltage=args.voltage, amplitude=args.amplitude, fmin=args.fmin,
                               fmax=args.fmax, sine_points=args.points, progress=not args.quiet)
@@ -55,11 +59,20 @@ def cmd_sweep(args) -> None:
         controller_from_name(name)  # fail early on an unknown name
     classes = [c.strip().upper() for c in args.runway_classes.split(",") if c.strip()]
     from sim.road import ISO8608_GD_N0
-    from sim.errors import MrgearError
     bad = [c for c in classes if c not in ISO8608_GD_N0]
     if bad:
         raise MrgearError(f"unknown runway class(es) {bad}: ISO 8608 classes are A-H")
-    variations = [""] + [f"{v.split('=')[0]}={f}" for v in args.vary for f in v.split("=")[1].split(",")]
+    from sim.parameters import load_parameters
+    known = load_parameters(args.params).values
+    variations = [""]
+    for spec in args.vary:
+        name, _, factors = spec.partition("=")
+        if name not in known:
+            raise MrgearError(f"--vary {spec}: unknown parameter '{name}'")
+        try:
+            variations += [f"{name}={float(f):g}" for f in factors.split(",")]
+        except ValueError:
+            raise MrgearError(f"--vary {spec}: factors must be numbers, e.g. M=0.9,1.1") from None
     rows = sweep.run(args.out, controllers, args.speeds, classes, args.seeds, variations, args.duration,
                      args.params, args.scheduler, progress=not args.quiet)
     print(f"{len(rows)} runs; wrote {args.out}/")
@@ -89,8 +102,8 @@ def register(sub) -> None:
     p.add_argument("--out", type=Path, default=RESULTS / "compare", help="output directory (default: %(default)s)")
     p.set_defaults(func=cmd_compare)
 
-    p = sub.add_parser("tune", help="tune the nine PID gains by PSO (with a DE baseline)",
-                       description="Particle swarm optimisation of the PID gains on a scenario (eqs 21-22).")
+    p = sub.add_parser("tune", help="tune the nine PID gains (or a semi-active law's) by PSO, with a DE baseline",
+                       description="Particle swarm optimisation of a law's gains on a scenario (eqs 21-22).")
     add_common(p)
     p.add_argument("--scenario", type=Path, default=None, help="scenario TOML (default: scenarios/paper.toml)")
     p.add_argument("--particles", type=positive_int, default=30, help="swarm size (default: %(default)s)")

@@ -44,7 +44,10 @@ def controller_from_name(name: str):
     if name == "passive":
         return Passive()
     if name.startswith("constant:"):
-        return ConstantVoltage(voltage=float(name.split(":", 1)[1]))
+        try:
+            return ConstantVoltage(voltage=float(name.split(":", 1)[1]))
+        except ValueError:
+            raise MrgearError(f"controller '{name}': constant:V needs a voltage in V, e.g. constant:1.5") from None
     if name == "pid":
         return PIDHeaviside()
     if name == "fuzzy":

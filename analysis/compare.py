@@ -14,6 +14,7 @@ import numpy as np
 
 from sim.controllers import Controller
 from sim.controllers import fuzzy as fz
+from sim.controllers.pid import PAPER_VMAX
 from sim.parameters import ModelParameters
 from sim.road import Scenario
 from sim.simulate import SimulationResult, simulate
@@ -188,6 +189,13 @@ def findings(results: dict[str, SimulationResult]) -> tuple[str, list[dict]]:
     def pct(ctrl, sig, q):
         return f"{change[(ctrl, sig, q)]:+.1f} %"
 
+    def force_ranges(label, r, front_limit, rear_limit):
+        lo, hi = _range(r, "front")
+        add(f"{label} front force within +/-{front_limit} N", f"[{lo:.0f}, {hi:.0f}] N", max(abs(lo), abs(hi)) <= front_limit)
+        rear = [_range(r, g) for g in ("rear_left", "rear_right")]
+        lo, hi = min(a for a, _ in rear), max(b for _, b in rear)
+        add(f"{label} rear forces within +/-{rear_limit} N", f"[{lo:.0f}, {hi:.0f}] N", max(abs(lo), abs(hi)) <= rear_limit)
+
     if {"fuzzy", "passive"} <= set(results):
         for sig in ("bounce", "pitch", "roll"):
             add(f"Fuzzy reduces {sig} motion", f"RMS {pct('fuzzy', sig, 'displacement')}",
@@ -209,12 +217,7 @@ def findings(results: dict[str, SimulationResult]) -> tuple[str, list[dict]]:
         v0 = fz.exact_voltage(0.0, 0.0)
         add("Fuzzy gives a constant voltage with no vibration", f"{float(v0):.4f} V at rest (centroid of ZE = 5/9)",
             abs(fz_r["voltage_cmd_front"][0] - v0) < 1e-9)
-        lo, hi = _range(fz_r, "front")
-        add("Fuzzy front force within +/-3000 N", f"[{lo:.0f}, {hi:.0f}] N", max(abs(lo), abs(hi)) <= 3000)
-        lo2, hi2 = _range(fz_r, "rear_left")
-        lo3, hi3 = _range(fz_r, "rear_right")
-        add("Fuzzy rear forces within +/-1000 N", f"[{min(lo2, lo3):.0f}, {max(hi2, hi3):.0f}] N",
-            max(abs(lo2), abs(hi2), abs(lo3), abs(hi3)) <= 1000)
+        force_ranges("Fuzzy", fz_r, 3000, 1000)
     if {"pid", "passive"} <= set(results):
         for sig in ("bounce", "roll"):
             add(f"PID reduces {sig} motion and acceleration",
@@ -227,15 +230,12 @@ def findings(results: dict[str, SimulationResult]) -> tuple[str, list[dict]]:
                     for q in ("displacement", "acceleration"))
         add("PID is close to passive for seats and pilots", f"largest |RMS change| {worst:.1f} %", worst < 5)
         p = results["pid"]
-        lo, hi = _range(p, "front")
-        add("PID front force within +/-1000 N", f"[{lo:.0f}, {hi:.0f}] N", max(abs(lo), abs(hi)) <= 1000)
-        lo2, hi2 = _range(p, "rear_left")
-        lo3, hi3 = _range(p, "rear_right")
-        add("PID rear forces within +/-500 N", f"[{min(lo2, lo3):.0f}, {max(hi2, hi3):.0f}] N",
-            max(abs(lo2), abs(hi2), abs(lo3), abs(hi3)) <= 500)
-        vals = np.unique(np.concatenate([p[f"voltage_cmd_{g}"] for g, _ in GEARS]))
-        add("PID voltage takes only 0, Vmax/2, Vmax (Heaviside law)", ", ".join(f"{v:g}" for v in vals) + " V",
-            len(vals) <= 6)
+        force_ranges("PID", p, 1000, 500)
+        vmax = dict(zip((g for g, _ in GEARS), PAPER_VMAX))
+        levels = {g: set(np.unique(p[f"voltage_cmd_{g}"])) for g, _ in GEARS}
+        add("PID voltage takes only 0, Vmax/2, Vmax (Heaviside law)",
+            "; ".join(f"{g}: " + ", ".join(f"{v:g}" for v in sorted(vs)) + " V" for g, vs in levels.items()),
+            all(vs <= {0.0, vmax[g] / 2, vmax[g]} for g, vs in levels.items()))
     if {"fuzzy", "pid"} <= set(results):
         better = sum(change[("fuzzy", s, q)] < change[("pid", s, q)] for s in METRIC_SIGNALS for q in ("displacement", "acceleration"))
         add("Fuzzy performs better than PID", f"fuzzy has the lower RMS in {better} of {2 * len(METRIC_SIGNALS)} signals",

@@ -134,6 +134,7 @@ def load_parameters(path: str | Path | None = None, model: str = "aircraft10") -
     model : str
         Name of the generated model the file is for.
     """
+    generated = load_generated(model)  # an unknown model is the first thing to say
     path = Path(path) if path is not None else default_parameter_file(model)
     source = str(path)
     if not path.is_file():
@@ -143,7 +144,6 @@ def load_parameters(path: str | Path | None = None, model: str = "aircraft10") -
     except tomllib.TOMLDecodeError as err:
         raise ParameterError(f"{source}: not valid TOML: {err}") from None
 
-    generated = load_generated(model)
     groups: dict[str, list[tuple[str, str]]] = {}
     for name, group, kind, _unit in generated.PARAMETERS:
         groups.setdefault(group, []).append((name, kind))
