@@ -32,7 +32,7 @@ from numba import njit, prange
 from .controllers.fuzzy import mamdani_voltage
 from .controllers.kinds import (CONSTANT, FUZZY, GROUNDHOOK, HYBRID, LQR_CLIPPED, PID_HEAVISIDE, SKYHOOK_CONTINUOUS,
                                SKYHOOK_ON_OFF)
-from .mr_damper import ETA, bouc_wen, bouc_wen_dzdz, bouc_wen_growth, bouc_wen_rate_bound
+from .mr_damper import ETA, bouc_wen, bouc_wen_dzdz, bouc_wen_step_rates
 
 # Status codes returned by a run.
 OK = -1
@@ -49,9 +49,11 @@ MAX_STIFFNESS_PER_STEP = 10.0
 MAX_UNCAPTURED_PER_STEP = 2.0
 MAX_SUBSTEPS = 256
 
-# Reassociation and fused multiply-add, but not "no NaNs / no infs": the
-# divergence check (np.isfinite) must survive optimisation.
-FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}
+# No fast-math: reassociation and fused multiply-add let LLVM round differently
+# depending on what it inlined where, and freshly compiled code then differed
+# from cache-loaded code by 1e-11 (so a Dask worker differed from the local
+# process).  Strict IEEE order makes a run bit-for-bit reproducible.
+FASTMATH = False
 
 
 def _etd_series(terms: int = 14) -> np.ndarray:
@@ -263,7 +265,7 @@ def _hermite(xg_grid, xgd_grid, j2, frac, dt, out, out_d):
 
 
 @njit(cache=True, fastmath=FASTMATH, error_model="numpy")
-def _advance(x, h, xa, xda, xb, xdb, xc, xdc, k1_ready, vcmd, n, nf, ng, g_rows, g_cols, g_vals, s_rows, s_cols,
+def _advance(x, h, xa, xda, xb, xdb, xc, xdc, start_ready, vcmd, n, nf, ng, g_rows, g_cols, g_vals, s_rows, s_cols,
              s_vals, damper_p, scaling, w, k1, k2, k3, k4, tmp, force, stroke, stroke_rate, lams, etd, za):
     """One step of length h with the runway at its start (a), middle (b) and end (c).
 
@@ -272,19 +274,20 @@ def _advance(x, h, xa, xda, xb, xdb, xc, xdc, k1_ready, vcmd, n, nf, ng, g_rows,
     d(zdot)/dz frozen at the step start, clipped at 0, integrated exactly.  That
     removes the Bouc-Wen stiffness (about -8000 1/s near saturation) from the
     stability limit and, unlike a Lawson scheme, keeps a saturated z exactly at
-    its fixed point.  ``k1_ready``: k1 already holds f(x) (the caller computed it).
+    its fixed point.  ``start_ready``: k1 already holds f(x) and lams the clipped
+    d(zdot)/dz at x (the caller computed both).
     """
     nx = x.shape[0]
     iz = 2 * n + nf
-    if not k1_ready:
+    if not start_ready:
         _deriv(x, xa, xda, vcmd, n, nf, ng, g_rows, g_cols, g_vals, s_rows, s_cols, s_vals,
                damper_p, scaling, w, k1, force, stroke, stroke_rate)
+        for i in range(nf):
+            lams[i] = min(bouc_wen_dzdz(stroke[i], stroke_rate[i], x[2 * n + i], x[iz + i],
+                                        x[2 * n + 2 * nf + i], damper_p), 0.0)
     for i in range(nf):
-        lam = bouc_wen_dzdz(stroke[i], stroke_rate[i], x[2 * n + i], x[iz + i], x[2 * n + 2 * nf + i], damper_p)
-        lam = min(lam, 0.0)
-        lams[i] = lam
-        _etd_coefficients(lam, h, etd, i)
-        k1[iz + i] -= lam * x[iz + i]
+        _etd_coefficients(lams[i], h, etd, i)
+        k1[iz + i] -= lams[i] * x[iz + i]
     for i in range(nx):
         tmp[i] = x[i] + 0.5 * h * k1[i]
     for i in range(nf):
@@ -433,15 +436,12 @@ def run_one(g_rows, g_cols, g_vals, n, nf, ng, S, A_top, damper_p, scaling, xg_g
             stroke_acc[s_rows[m]] += s_vals[m] * k1[n + s_cols[m]]
         need = 1.0
         for i in range(nf):
-            y = x[2 * n + i]
-            z = x[2 * n + nf + i]
-            u = x[2 * n + 2 * nf + i]
-            grow = bouc_wen_growth(stroke[i], stroke_rate[i], stroke_acc[i], y, z, u, dt, damper_p)
-            stiff = bouc_wen_rate_bound(stroke[i], stroke_rate[i], y, z, u, dt, damper_p)
-            # the part of the stiffness the step-start linearisation (ETD) does not capture
-            captured = -min(bouc_wen_dzdz(stroke[i], stroke_rate[i], y, z, u, damper_p), 0.0)
+            dzdz, grow, stiff = bouc_wen_step_rates(stroke[i], stroke_rate[i], stroke_acc[i], x[2 * n + i],
+                                                    x[2 * n + nf + i], x[2 * n + 2 * nf + i], dt, damper_p)
+            lams[i] = min(dzdz, 0.0)  # what ETD will integrate exactly over the first (sub)step
+            # the part of the stiffness the step-start linearisation does not capture
             need = max(need, grow * dt / MAX_GROWTH_PER_STEP, stiff * dt / MAX_STIFFNESS_PER_STEP,
-                       (stiff - captured) * dt / MAX_UNCAPTURED_PER_STEP)
+                       (stiff + lams[i]) * dt / MAX_UNCAPTURED_PER_STEP)
         subs = min(int(np.ceil(need)), MAX_SUBSTEPS)
         if subs == 1:
             _advance(x, dt, xg_grid[j2], xgd_grid[j2], xg_grid[j2 + 1], xgd_grid[j2 + 1], xg_grid[j2 + 2],

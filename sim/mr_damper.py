@@ -89,48 +89,43 @@ def bouc_wen_dzdz(x: float, xd: float, y: float, z: float, u: float, p: np.ndarr
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def bouc_wen_growth(x: float, xd: float, xdd: float, y: float, z: float, u: float, h: float, p: np.ndarray) -> float:
-    """Largest growth rate d(zdot)/dz > 0 the z equation can reach within a step h, 1/s.
+def bouc_wen_step_rates(x: float, xd: float, xdd: float, y: float, z: float, u: float, h: float, p: np.ndarray):
+    """What the kernel needs to choose and take a step of length h, all in 1/s.
 
-    While z reverses (r = xd - ydot of the sign opposite to z) the z equation
-    grows at n |z|^(n-1) |r| (beta - gamma).  r reverses only as fast as the
-    stroke accelerates, so r is extrapolated to r + xdd h; a slow reversal
-    (the stroke velocity passing through zero) gives small growth, a fast one
-    (high-frequency, large strokes) large growth, and the kernel splits the
-    step on it.
+    Returns
+    -------
+    dzdz : d(zdot)/dz now (see :func:`bouc_wen_dzdz`; ETD integrates it exactly)
+    growth : the largest *positive* d(zdot)/dz the step can reach.  While z reverses
+        (r = xd - ydot of the sign opposite to z) the z equation grows at
+        n |z|^(n-1) |r| (beta - gamma); r reverses only as fast as the stroke
+        accelerates, so r is extrapolated to r + xdd h.  A slow reversal (the
+        stroke velocity passing through zero) grows little, a fast one a lot.
+    bound : |d(zdot)/dz| bound over either sign of r, n |z'|^(n-1) |r| (beta + gamma),
+        with z' the largest |z| the step can reach, min(|z| + A |r| h, z_sat): from
+        rest a sudden stroke velocity would otherwise read as no stiffness at all.
     """
     alpha = p[ALPHA_A] + p[ALPHA_B] * u
     c0 = p[C0A] + p[C0B] * u
     c1 = p[C1A] + p[C1B] * u
     ydot = (alpha * z + c0 * xd + p[K0] * (x - y)) / (c0 + c1)
     r0 = xd - ydot
-    r1 = r0 + xdd * h
-    sz = 1.0 if z > 0 else (-1.0 if z < 0 else 0.0)
-    opposite = max(0.0, -sz * r0, -sz * r1)
+    n = p[N_]
     az = abs(z)
-    n = p[N_]
+    sz = 1.0 if z > 0 else (-1.0 if z < 0 else 0.0)
+    sr = 1.0 if r0 > 0 else (-1.0 if r0 < 0 else 0.0)
     zn1 = az if n == 2.0 else az ** (n - 1.0)
-    return n * zn1 * opposite * max(p[BETA] - p[GAMMA], 0.0)
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def bouc_wen_rate_bound(x: float, xd: float, y: float, z: float, u: float, h: float, p: np.ndarray) -> float:
-    """Bound on |d(zdot)/dz| within a step h, over either sign of r = xd - ydot, 1/s.
-
-    ``n |z'|^(n-1) |r| (beta + gamma)`` with z' the largest |z| the step can
-    reach, min(|z| + A |r| h, z_sat), z_sat = (A / (beta + gamma))^(1/n): from
-    rest a sudden stroke velocity would otherwise read as no stiffness at all.
-    """
-    alpha = p[ALPHA_A] + p[ALPHA_B] * u
-    c0 = p[C0A] + p[C0B] * u
-    c1 = p[C1A] + p[C1B] * u
-    ydot = (alpha * z + c0 * xd + p[K0] * (x - y)) / (c0 + c1)
-    r = abs(xd - ydot)
-    n = p[N_]
+    zn = az * zn1
+    direct = -p[GAMMA] * abs(r0) * n * zn1 - p[BETA] * r0 * n * zn1 * sz
+    via_rel = (-p[GAMMA] * sr * zn1 * z - p[BETA] * zn + p[A_]) * (-alpha / (c0 + c1))
+    dzdz = direct + via_rel
+    r1 = r0 + xdd * h
+    opposite = max(0.0, -sz * r0, -sz * r1)
+    growth = n * zn1 * opposite * max(p[BETA] - p[GAMMA], 0.0)
     z_sat = (p[A_] / (p[BETA] + p[GAMMA])) ** (1.0 / n)
-    az = max(abs(z), min(abs(z) + p[A_] * r * h, z_sat))
-    zn1 = az if n == 2.0 else az ** (n - 1.0)
-    return n * zn1 * r * (p[BETA] + p[GAMMA])
+    az_reach = max(az, min(az + p[A_] * abs(r0) * h, z_sat))
+    zr1 = az_reach if n == 2.0 else az_reach ** (n - 1.0)
+    bound = n * zr1 * abs(r0) * (p[BETA] + p[GAMMA])
+    return dzdz, growth, bound
 
 
 @njit(cache=True)

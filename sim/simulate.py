@@ -179,7 +179,7 @@ def simulate(params: ModelParameters, scenario: Scenario, controller: Controller
     n_steps, rec_every = _steps(scenario.duration, dt, record_rate)
     xg, xgd = scenario.runway.sample(dt, n_steps)
     names = signal_names(model)
-    out = np.zeros((n_steps // rec_every + 1, len(names)))
+    out = np.empty((n_steps // rec_every + 1, len(names)))  # the kernel writes every row
     sumsq = np.zeros(len(names))
     peak = np.zeros(len(names))
     status, index = kernel.run_one(
