@@ -96,9 +96,9 @@ def run(out: Path, batch_runs: int = 200, repeats: int = 20, skip_reference: boo
         from sim.pso import PSOSettings
         from sim.tuning import tune_pid
         t0 = time.perf_counter()
-        tune_pid(params, scenario, PSOSettings(particles=30, iterations=50, seed=0), progress=False)
+        tune_pid(params, scenario, PSOSettings(particles=30, iterations=50, seed=0), progress=False, with_de=False)
         results["tune_30x50_s"] = time.perf_counter() - t0
-        print(f"PSO tuning, 30 particles x 50 iterations: {results['tune_30x50_s']:.1f} s")
+        print(f"PSO tuning, 30 particles x 50 iterations (1530 simulations): {results['tune_30x50_s']:.1f} s")
     with atomic_output_dir(out) as tmp:
         write_json(tmp / "bench.json", results)
         rows = [(k, f"{v:.4g}" if isinstance(v, float) else v) for k, v in results.items()]

@@ -45,7 +45,7 @@ def cmd_freq(args) -> None:
         raise MrgearError(f"--fmin {args.fmin} must be below --fmax {args.fmax}")
     params = load_parameters(args.params, "aircraft10")
     summary = freq_report.run(params, args.out, voltage=args.voltage, amplitude=args.amplitude, fmin=args.fmin,
-                              fmax=args.fmax, sine_points=args.points, progress=not args.quiet)
+                              fmax=args.fmax, sine_points=args.points, progress=not args.quiet, tires=args.tires)
     for a, s, t, p, m in summary["amplitude_study"]:
         print(f"X_g = {a:g} m: {s:.3g} from small-signal, {t:.3g} from structural (position {p:.2f})")
     print(f"wrote {args.out}/")
@@ -124,6 +124,9 @@ def register(sub) -> None:
     p.add_argument("--fmin", type=positive_float, default=0.2, help="lowest frequency, Hz (default: %(default)s)")
     p.add_argument("--fmax", type=positive_float, default=25.0, help="highest frequency, Hz (default: %(default)s)")
     p.add_argument("--points", type=positive_int, default=28, help="stepped-sine frequencies (default: %(default)s)")
+    p.add_argument("--tires", choices=["all", "front", "rear_left", "rear_right"], default="all",
+                   help="which tires the ground moves for the views-vs-stepped-sine comparison: all in phase, "
+                        "or one alone (default: %(default)s)")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.add_argument("--out", type=Path, default=RESULTS / "freq", help="output directory (default: %(default)s)")
     p.set_defaults(func=cmd_freq)

@@ -54,6 +54,33 @@ def fig20(params, freqs, voltage, tmp: Path) -> list[tuple]:
     return peak_rows
 
 
+def bode(params, freqs, voltage, tires, tmp: Path) -> None:
+    """Bode magnitude and phase of the structural and small-signal views (bounce, pitch, pilot 1)."""
+    model = params.numeric()
+    w = ssr.tire_weights(model.inputs, tires)
+    views = {"structural": fr.linear_system(model, fr.structural_damping(params, voltage)),
+             "small-signal": fr.linear_system(model, small_signal=params, voltage=voltage)}
+    outputs = (("x", "bounce [m/m]"), ("theta", "pitch [rad/m]"), ("xp1", "pilot 1 [m/m]"))
+    fig, axes = plt.subplots(2, len(outputs), figsize=(14, 6.5), sharex=True)
+    curves = {}
+    for j, (out, label) in enumerate(outputs):
+        for (name, sys), style in zip(views.items(), ("-", "--")):
+            h = fr.response(sys, freqs, w)[sys.output_labels.index(out)]
+            curves[f"{name}_{out}"] = h
+            axes[0, j].loglog(freqs, np.abs(h), style, label=name)
+            axes[1, j].semilogx(freqs, np.degrees(np.unwrap(np.angle(h))), style, label=name)
+        axes[0, j].set_title(label.split(" [")[0])
+        axes[0, j].set_ylabel(f"|H| {label}")
+        axes[1, j].set_ylabel("phase [deg]")
+        axes[1, j].set_xlabel("frequency [Hz]")
+        for ax in axes[:, j]:
+            ax.grid(alpha=0.3, which="both")
+    axes[0, 0].legend()
+    fig.suptitle(f"Bode plots of the linear views, {voltage:g} V, {tires} tires")
+    save(fig, tmp / "bode.png")
+    _curve_csv(tmp / "bode.csv", freqs, curves)
+
+
 def views_vs_stepped_sine(params, freqs, sine_freqs, voltage, amplitude, tires, tmp: Path, progress) -> tuple[list, dict]:
     model = params.numeric()
     w = ssr.tire_weights(model.inputs, tires)
@@ -145,7 +172,8 @@ def voltage_sweep(params, freqs, sine_freqs, voltages, amplitude, tmp: Path, pro
 
 
 def run(params: ModelParameters, out: Path, voltage: float = 0.0, amplitude: float = 0.005, fmin: float = 0.2,
-        fmax: float = 25.0, sine_points: int = 28, voltages=(0.0, 0.5, 1.0, 2.0, 5.0), progress: bool = True) -> dict:
+        fmax: float = 25.0, sine_points: int = 28, voltages=(0.0, 0.5, 1.0, 2.0, 5.0), progress: bool = True,
+        tires: str = "all") -> dict:
     if not 0 < fmin < fmax:
         raise ValueError(f"need 0 < fmin < fmax (got {fmin}, {fmax})")
     freqs = np.logspace(np.log10(fmin), np.log10(fmax), 600)
@@ -153,7 +181,8 @@ def run(params: ModelParameters, out: Path, voltage: float = 0.0, amplitude: flo
     modes = modal.natural_frequencies(params.numeric())
     with atomic_output_dir(out) as tmp:
         peaks_fig20 = fig20(params, freqs, voltage, tmp)
-        peaks_views, extra = views_vs_stepped_sine(params, freqs, sine_freqs, voltage, amplitude, "all", tmp, progress)
+        bode(params, freqs, voltage, tires, tmp)
+        peaks_views, extra = views_vs_stepped_sine(params, freqs, sine_freqs, voltage, amplitude, tires, tmp, progress)
         # the sweep and the amplitude study look at the low modes, where the peaks move
         resonance = np.logspace(np.log10(max(fmin, 0.5)), np.log10(min(fmax, 5.0)), 24)
         sweep = voltage_sweep(params, freqs, resonance, voltages, amplitude, tmp, progress)
@@ -171,7 +200,8 @@ def run(params: ModelParameters, out: Path, voltage: float = 0.0, amplitude: flo
               "Peaks of Fig. 20 beside the undamped modes (derived model):", "",
               markdown_table(["output", "peak [Hz]", "|H|"], [(o, f"{f:.3f}", f"{m:.3g}") for _, o, f, m in peaks_fig20]),
               markdown_table(["mode", "f [Hz]", "dominant"], [(i + 1, f"{h:.3f}", lab) for i, (h, lab) in enumerate(zip(modes.hz, modes.labels))]),
-              "## Three linear views against the nonlinear stepped-sine response", "",
+              "## Bode plots of the linear views", "", "![bode](bode.png)", "",
+              f"## Three linear views against the nonlinear stepped-sine response ({tires} tires)", "",
               "![views](views_vs_stepped_sine.png)", "",
               markdown_table(["view", "output", "peak [Hz]", "|H|"], [(v, o, f"{f:.3f}", f"{m:.3g}") for v, o, f, m in peaks_views]),
               "Settling of the stepped-sine fits (largest change of the phasor between the last two "

@@ -75,7 +75,7 @@ def run(params: ModelParameters, freqs_hz, amplitude: float = 0.005, voltage: fl
     law = ConstantVoltage(voltage=voltage)
     cols, settle = [], []
     names = None
-    for start in tqdm(range(0, len(freqs_hz), chunk), desc=f"stepped sine {voltage:g} V", disable=not progress, leave=False):
+    for start in tqdm(range(0, len(freqs_hz), chunk), desc=f"stepped sine {voltage:g} V", disable=None if progress else True, leave=False):
         part = scenarios[start:start + chunk]
         batch = simulate_batch([params], part, law, record=True, record_rate=RECORD_RATE)
         names = batch.names

@@ -105,7 +105,7 @@ def execute(cases, params_path, duration, scheduler: str | None = None, ledger: 
                 done[SweepCase(**{k: row[k] for k in SweepCase.__dataclass_fields__}).key] = row
     todo = [c for c in cases if c.key not in done]
     chunks = _chunks(todo)
-    bar = tqdm(total=len(cases), initial=len(cases) - len(todo), desc="sweep", disable=not progress, unit="run")
+    bar = tqdm(total=len(cases), initial=len(cases) - len(todo), desc="sweep", disable=None if progress else True, unit="run")
 
     def record(rows):
         for row in rows:

@@ -68,7 +68,8 @@ def minimize(fitness: Callable[[np.ndarray], np.ndarray], lower, upper, settings
     g = int(np.argmin(f))
     gbest, gbest_f = x[g].copy(), float(f[g])
     history = [gbest_f]
-    bar = tqdm(range(settings.iterations), desc=label, disable=not progress, leave=False)
+    # disable=None: bars on a terminal, silence in logs and CI
+    bar = tqdm(range(settings.iterations), desc=label, disable=None if progress else True, leave=False)
     for _ in bar:
         r1 = rng.random(x.shape)
         r2 = rng.random(x.shape)

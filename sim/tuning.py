@@ -94,7 +94,7 @@ def run_de(fitness: PIDFitness, budget: int, seed: int, progress: bool = True):
     pop = popsize * dims
     maxiter = max(1, budget // pop - 1)
     history = []
-    bar = tqdm(total=maxiter, desc="DE", disable=not progress, leave=False)
+    bar = tqdm(total=maxiter, desc="DE", disable=None if progress else True, leave=False)
 
     def vectorized(x):  # scipy passes (dims, S)
         return fitness(x.T)
