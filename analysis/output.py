@@ -1,40 +1,19 @@
-"""Writing results without ever half-overwriting an earlier run.
+"""Result files: CSV, JSON and Markdown tables, written through sim.atomic.
 
-Every command writes into a fresh temporary directory beside its output
-directory and swaps it into place only when everything was written: an error
-halfway leaves the previous results untouched.
+Every command writes into ``atomic_output_dir(out)``, so an error halfway
+leaves the previous results untouched.
 """
 
 from __future__ import annotations
 
 import csv
 import json
-import shutil
-import tempfile
-from contextlib import contextmanager
 from pathlib import Path
-from typing import Iterator, Sequence
+from typing import Sequence
 
 import numpy as np
 
-
-@contextmanager
-def atomic_output_dir(out: str | Path) -> Iterator[Path]:
-    """Yield a temporary directory that replaces ``out`` on success."""
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.tmp-", dir=out.parent))
-    try:
-        yield tmp
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
-    old = out.parent / f".{out.name}.old"
-    shutil.rmtree(old, ignore_errors=True)
-    if out.exists():
-        out.rename(old)
-    tmp.rename(out)
-    shutil.rmtree(old, ignore_errors=True)
+from sim.atomic import atomic_output_dir  # noqa: F401  (re-exported for the commands)
 
 
 def display_path(path: str | Path) -> str:

@@ -10,7 +10,6 @@ over the cores, and returns their metrics.  Results are sampled at
 from __future__ import annotations
 
 import json
-import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Sequence
@@ -18,6 +17,7 @@ from typing import Sequence
 import numpy as np
 
 from . import kernel
+from .atomic import atomic_output_dir
 from .controllers import Controller, Passive
 from .errors import MrgearError
 from .model import NumericModel
@@ -84,21 +84,12 @@ class SimulationResult:
     def save(self, out: str | Path) -> Path:
         """Write ``out/signals.csv`` (units in the header) and ``out/metrics.json``, atomically."""
         out = Path(out)
-        out.parent.mkdir(parents=True, exist_ok=True)
-        tmp = out.parent / f".{out.name}.tmp-{os.getpid()}"
-        tmp.mkdir(exist_ok=True)
         header = ",".join(["t [s]"] + [f"{n} [{u}]" for n, u in zip(self.names, self.units)])
-        np.savetxt(tmp / "signals.csv", np.column_stack([self.t, self.data]), delimiter=",",
-                   header=header, comments="", fmt="%.9g")
         meta = {"controller": self.controller, "scenario": self.scenario, **self.meta, "metrics": self.metrics()}
-        (tmp / "metrics.json").write_text(json.dumps(meta, indent=2, sort_keys=True) + "\n")
-        old = out.parent / f".{out.name}.old-{os.getpid()}"
-        if out.exists():
-            out.rename(old)
-        tmp.rename(out)
-        if old.exists():
-            import shutil
-            shutil.rmtree(old)
+        with atomic_output_dir(out) as tmp:
+            np.savetxt(tmp / "signals.csv", np.column_stack([self.t, self.data]), delimiter=",",
+                       header=header, comments="", fmt="%.9g")
+            (tmp / "metrics.json").write_text(json.dumps(meta, indent=2, sort_keys=True) + "\n")
         return out
 
 
