@@ -109,7 +109,7 @@ def register(sub) -> None:
     p.add_argument("--particles", type=positive_int, default=30, help="swarm size (default: %(default)s)")
     p.add_argument("--iterations", type=positive_int, default=50, help="PSO iterations (default: %(default)s)")
     p.add_argument("--seed", type=int, default=0, help="random seed; same seed, same gains (default: %(default)s)")
-    p.add_argument("--law", default="pid", choices=["pid", "skyhook-continuous", "hybrid"],
+    p.add_argument("--law", default="pid", choices=["pid", "skyhook-continuous", "hybrid", "lqr"],
                    help="which law's gains to tune (default: %(default)s; the DE baseline runs for pid)")
     p.add_argument("--no-de", action="store_true", help="skip the differential-evolution baseline")
     p.add_argument("--quiet", action="store_true", help="no progress bars")

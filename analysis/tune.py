@@ -80,7 +80,7 @@ def run_law(params: ModelParameters, scenario: Scenario, law_name: str, settings
     template = by_name(law_name)
     if template is None or not hasattr(template, "bounds"):
         from sim.errors import MrgearError
-        raise MrgearError(f"law '{law_name}' has no tunable gains (pid, skyhook-continuous, hybrid)")
+        raise MrgearError(f"law '{law_name}' has no tunable gains (pid, skyhook-continuous, hybrid, lqr)")
     t0 = time.perf_counter()
     res = tune_law(params, scenario, template, settings, progress=progress)
     elapsed = time.perf_counter() - t0
@@ -88,6 +88,9 @@ def run_law(params: ModelParameters, scenario: Scenario, law_name: str, settings
     names = [f"x{i}" for i in range(len(lower))]
     if law_name == "hybrid":
         names = ["alpha", "gain1", "gain2", "gain3"]
+    elif law_name == "lqr":
+        from sim.controllers.semi_active import LQR_OUTPUTS
+        names = [f"log10_scale_{o}" for o in LQR_OUTPUTS] + ["log10_force_weight"]
     elif law_name == "skyhook-continuous":
         names = ["gain1", "gain2", "gain3"]
     summary = {"law": law_name, "best_fitness": res.best_f, "best": dict(zip(names, res.best_x.tolist())),

@@ -60,3 +60,15 @@ def test_tunable_vectors_round_trip():
     assert law.alpha == 0.3 and law.gain == (10.0, 20.0, 30.0)
     lo, hi = Hybrid.bounds()
     assert lo.shape == hi.shape == (4,)
+
+
+def test_lqr_weights_round_trip_and_tune(params, scenario, model):
+    from sim.pso import PSOSettings
+    from sim.tuning import tune_law
+
+    default = design_lqr(model)
+    lo, hi = default.bounds()
+    again = default.from_vector(np.concatenate([np.zeros(len(lo) - 1), [-7.0]]))  # scales 1, weight 1e-7
+    np.testing.assert_allclose(again.gains, default.gains, rtol=1e-9)
+    res = tune_law(params, scenario, default, PSOSettings(particles=4, iterations=2, seed=0), progress=False)
+    assert np.all((res.best_x >= lo) & (res.best_x <= hi)) and 0 < res.best_f < 1.5

@@ -112,6 +112,8 @@ class LQRClipped(Controller):
     gains: np.ndarray = field(default_factory=lambda: np.zeros((3, 20)))
     E: np.ndarray = field(default_factory=lambda: np.zeros((10, 3)))
     vmax: tuple | float = DEFAULT_VMAX
+    #: the model it was designed on, so that PSO can redesign it (from_vector)
+    model: object = field(default=None, compare=False, repr=False)
     name = "lqr"
 
     def kernel_kind(self):
@@ -119,6 +121,18 @@ class LQRClipped(Controller):
 
     def kernel_params(self, n_forces):
         return np.concatenate([per_gear(self.vmax, n_forces, "vmax"), np.ravel(self.gains), np.ravel(self.E)])
+
+    @staticmethod
+    def bounds(n_forces=3):
+        """log10 of each LQR output's scale (m/s^2 or rad/s^2), then log10 of the force weight."""
+        k = len(LQR_OUTPUTS)
+        return np.concatenate([np.full(k, -2.0), [-10.0]]), np.concatenate([np.full(k, 2.0), [-4.0]])
+
+    def from_vector(self, v):
+        """Redesign on the same model with output scales 10^v[:-1] and force weight 10^v[-1]."""
+        scales = {name: 10.0 ** float(x) for name, x in zip(LQR_OUTPUTS, v[:-1])}
+        return design_lqr(self.model, scales, force_weight=10.0 ** float(v[-1]), vmax=self.vmax,
+                          sample_rate=self.sample_rate, v_limit=self.v_limit)
 
 
 #: LQR outputs and the scale that makes each one count (1/scale^2 weight).
@@ -146,10 +160,12 @@ def design_lqr(model, outputs: dict[str, float] | None = None, force_weight: flo
     Q = Cz.T @ W @ Cz
     R = Dz.T @ W @ Dz + force_weight * np.eye(Dz.shape[1])
     N = Cz.T @ W @ Dz
-    # a tiny state weight keeps (A, Q) detectable on the rigid-body-free but undamped directions
-    Q = Q + 1e-9 * np.eye(Q.shape[0])
+    # a tiny state weight keeps (A, Q) detectable on the rigid-body-free but undamped directions;
+    # Q and R are symmetric by construction, make them so to the last bit (weights span decades)
+    Q = 0.5 * (Q + Q.T) + 1e-9 * np.eye(Q.shape[0])
+    R = 0.5 * (R + R.T)
     K, _, _ = control.lqr(ss.A, ss.B_force, Q, R, N)
-    return LQRClipped(gains=np.asarray(K), E=ss.E, vmax=vmax, **kw)
+    return LQRClipped(gains=np.asarray(K), E=ss.E, vmax=vmax, model=model, **kw)
 
 
 from ..linear import structural  # noqa: E402  (after the classes: keeps the module readable top-down)
