@@ -32,13 +32,13 @@ from numba import njit, prange
 from .controllers.fuzzy import mamdani_voltage
 from .controllers.kinds import (CONSTANT, FUZZY, GROUNDHOOK, HYBRID, LQR_CLIPPED, PID_HEAVISIDE, SKYHOOK_CONTINUOUS,
                                SKYHOOK_ON_OFF)
-from .mr_damper import ETA, bouc_wen, bouc_wen_dzdz, bouc_wen_step_rates
+from .mr_damper import ETA, bouc_wen, bouc_wen_dzdz, bouc_wen_step_rates, z_saturation
 
 # Status codes returned by a run.
 OK = -1
 
 # Sub-stepping: a step is split so that the growth rate of a reversing Bouc-Wen
-# z (sim.mr_damper.bouc_wen_growth) stays below this many e-folds per (sub)step.
+# z (the growth of sim.mr_damper.bouc_wen_step_rates) stays below this many e-folds per (sub)step.
 MAX_GROWTH_PER_STEP = 1.0
 # ... and so that |d(zdot)/dz| h stays below this: ETD makes z's own rate exact,
 # but z's coupling to the stroke velocity is explicit and goes unstable beyond it.
@@ -371,32 +371,30 @@ def run_one(g_rows, g_cols, g_vals, n, nf, ng, S, A_top, damper_p, scaling, xg_g
     sig = np.empty(nsig)
     ts = ctrl_every * dt
     eta = damper_p[ETA]
+    z_sat = z_saturation(damper_p)
     for k in range(n_steps + 1):
         j2 = 2 * k
         # One evaluation at the start of the step serves the controller, the record and RK4's k1.
         _deriv(x, xg_grid[j2], xgd_grid[j2], vcmd, n, nf, ng, g_rows, g_cols, g_vals, s_rows, s_cols, s_vals,
                damper_p, scaling, w, k1, force, stroke, stroke_rate)
-        if k % ctrl_every == 0:
+        control_due = k % ctrl_every == 0
+        record_due = k % rec_every == 0
+        if control_due or record_due:  # the damper top points, for the controller and the record
             for i in range(nf):
                 top[i] = 0.0
                 top_rate[i] = 0.0
             for m in range(a_vals.shape[0]):
                 top[a_rows[m]] += a_vals[m] * x[a_cols[m]]
                 top_rate[a_rows[m]] += a_vals[m] * x[n + a_cols[m]]
+        if control_due:
             _control(ctrl_kind, ctrl_p, ctrl_table, cstate, top, top_rate, stroke_rate, force, x, xg_grid[j2], n, ng,
                      v_limit, ts, nf, vcmd, fc)
             for i in range(nf):  # only the voltage filter's rate depends on the new command
                 k1[2 * n + 2 * nf + i] = -eta * (x[2 * n + 2 * nf + i] - vcmd[i])
-        if k % rec_every == 0:
+        if record_due:
             for i in range(nx):
                 if not np.isfinite(x[i]):
                     return k, i
-            for i in range(nf):
-                top[i] = 0.0
-                top_rate[i] = 0.0
-            for m in range(a_vals.shape[0]):
-                top[a_rows[m]] += a_vals[m] * x[a_cols[m]]
-                top_rate[a_rows[m]] += a_vals[m] * x[n + a_cols[m]]
             m = 0
             for i in range(2 * n):
                 sig[m] = x[i]
@@ -437,7 +435,7 @@ def run_one(g_rows, g_cols, g_vals, n, nf, ng, S, A_top, damper_p, scaling, xg_g
         need = 1.0
         for i in range(nf):
             dzdz, grow, stiff = bouc_wen_step_rates(stroke[i], stroke_rate[i], stroke_acc[i], x[2 * n + i],
-                                                    x[2 * n + nf + i], x[2 * n + 2 * nf + i], dt, damper_p)
+                                                    x[2 * n + nf + i], x[2 * n + 2 * nf + i], dt, z_sat, damper_p)
             lams[i] = min(dzdz, 0.0)  # what ETD will integrate exactly over the first (sub)step
             # the part of the stiffness the step-start linearisation does not capture
             need = max(need, grow * dt / MAX_GROWTH_PER_STEP, stiff * dt / MAX_STIFFNESS_PER_STEP,

@@ -29,6 +29,18 @@ K1, K0, C0A, C0B, C1A, C1B, A_, ALPHA_A, ALPHA_B, GAMMA, BETA, ETA, N_, X0 = ran
 
 
 @njit(cache=True, inline="always", error_model="numpy")
+def voltage_coefficients(u: float, p: np.ndarray):
+    """Eq. (5): alpha (N/m), c0 and c1 (N s/m) at filtered voltage u (V)."""
+    return p[ALPHA_A] + p[ALPHA_B] * u, p[C0A] + p[C0B] * u, p[C1A] + p[C1B] * u
+
+
+@njit(cache=True, error_model="numpy")
+def z_saturation(p: np.ndarray) -> float:
+    """The value |z| saturates at, (A / (beta + gamma))^(1/n), m."""
+    return (p[A_] / (p[BETA] + p[GAMMA])) ** (1.0 / p[N_])
+
+
+@njit(cache=True, inline="always", error_model="numpy")
 def bouc_wen(x: float, xd: float, y: float, z: float, u: float, p: np.ndarray):
     """Rates and force of one damper.
 
@@ -45,9 +57,7 @@ def bouc_wen(x: float, xd: float, y: float, z: float, u: float, p: np.ndarray):
     zdot : m/s
     force : N (unscaled; the gear multiplies it by its force scaling)
     """
-    alpha = p[ALPHA_A] + p[ALPHA_B] * u
-    c0 = p[C0A] + p[C0B] * u
-    c1 = p[C1A] + p[C1B] * u
+    alpha, c0, c1 = voltage_coefficients(u, p)
     ydot = (alpha * z + c0 * xd + p[K0] * (x - y)) / (c0 + c1)
     rel = xd - ydot
     az = abs(z)
@@ -68,12 +78,10 @@ def bouc_wen_dzdz(x: float, xd: float, y: float, z: float, u: float, p: np.ndarr
     """Partial derivative of zdot with respect to z (1/s), through r = xd - ydot too.
 
     Near saturation this is the stiffest eigenvalue of the whole model (about
-    -8000 1/s at 0 V); the kernel integrates it exactly (sim.kernel, Lawson RK4).
+    -8000 1/s at 0 V); the kernel integrates it exactly (sim.kernel, ETD-RK4).
     """
-    alpha = p[ALPHA_A] + p[ALPHA_B] * u
-    c0 = p[C0A] + p[C0B] * u
-    c1 = p[C1A] + p[C1B] * u
-    ydot = (alpha * z + c0 * xd + p[K0] * (x - y)) / (c0 + c1)
+    alpha, c0, c1 = voltage_coefficients(u, p)
+    ydot, _, _ = bouc_wen(x, xd, y, z, u, p)
     rel = xd - ydot
     drel_dz = -alpha / (c0 + c1)
     az = abs(z)
@@ -89,7 +97,8 @@ def bouc_wen_dzdz(x: float, xd: float, y: float, z: float, u: float, p: np.ndarr
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def bouc_wen_step_rates(x: float, xd: float, xdd: float, y: float, z: float, u: float, h: float, p: np.ndarray):
+def bouc_wen_step_rates(x: float, xd: float, xdd: float, y: float, z: float, u: float, h: float,
+                        z_sat: float, p: np.ndarray):
     """What the kernel needs to choose and take a step of length h, all in 1/s.
 
     Returns
@@ -102,26 +111,19 @@ def bouc_wen_step_rates(x: float, xd: float, xdd: float, y: float, z: float, u: 
         stroke velocity passing through zero) grows little, a fast one a lot.
     bound : |d(zdot)/dz| bound over either sign of r, n |z'|^(n-1) |r| (beta + gamma),
         with z' the largest |z| the step can reach, min(|z| + A |r| h, z_sat): from
-        rest a sudden stroke velocity would otherwise read as no stiffness at all.
+        rest a sudden stroke velocity would otherwise read as no stiffness at all
+        (z_sat: :func:`z_saturation`, passed in because it is a constant of the damper).
     """
-    alpha = p[ALPHA_A] + p[ALPHA_B] * u
-    c0 = p[C0A] + p[C0B] * u
-    c1 = p[C1A] + p[C1B] * u
-    ydot = (alpha * z + c0 * xd + p[K0] * (x - y)) / (c0 + c1)
+    dzdz = bouc_wen_dzdz(x, xd, y, z, u, p)
+    ydot, _, _ = bouc_wen(x, xd, y, z, u, p)
     r0 = xd - ydot
     n = p[N_]
     az = abs(z)
     sz = 1.0 if z > 0 else (-1.0 if z < 0 else 0.0)
-    sr = 1.0 if r0 > 0 else (-1.0 if r0 < 0 else 0.0)
     zn1 = az if n == 2.0 else az ** (n - 1.0)
-    zn = az * zn1
-    direct = -p[GAMMA] * abs(r0) * n * zn1 - p[BETA] * r0 * n * zn1 * sz
-    via_rel = (-p[GAMMA] * sr * zn1 * z - p[BETA] * zn + p[A_]) * (-alpha / (c0 + c1))
-    dzdz = direct + via_rel
     r1 = r0 + xdd * h
     opposite = max(0.0, -sz * r0, -sz * r1)
     growth = n * zn1 * opposite * max(p[BETA] - p[GAMMA], 0.0)
-    z_sat = (p[A_] / (p[BETA] + p[GAMMA])) ** (1.0 / n)
     az_reach = max(az, min(az + p[A_] * abs(r0) * h, z_sat))
     zr1 = az_reach if n == 2.0 else az_reach ** (n - 1.0)
     bound = n * zr1 * abs(r0) * (p[BETA] + p[GAMMA])
@@ -203,7 +205,7 @@ def sine_response(damper: MRDamperParams, freq_hz: float, amp_m: float, voltage:
         raise ValueError(f"need freq > 0, amp > 0, cycles >= 1 (got {freq_hz}, {amp_m}, {cycles})")
     # Plain RK4 here: keep the z equation's rate bound n z_sat (beta + gamma) |xdot| times dt
     # below 1 (z_sat = (A/(beta + gamma))^(1/n)), which at large strokes needs more steps.
-    z_sat = (damper.A / (damper.beta + damper.gamma)) ** (1.0 / damper.n)
+    z_sat = z_saturation(damper.as_array())
     rate = damper.n * z_sat ** (damper.n - 1) * (damper.beta + damper.gamma) * 2 * np.pi * freq_hz * amp_m
     steps_per_cycle = max(steps_per_cycle, int(np.ceil(rate / freq_hz)))
     dt = 1.0 / (freq_hz * steps_per_cycle)
