@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 from pathlib import Path
 
 from sim.errors import MrgearError
@@ -78,7 +79,7 @@ def cmd_hysteresis(args) -> None:
     from . import hysteresis
 
     params = load_parameters(args.params, "aircraft10")
-    damper = params.damper if args.x0 is None else type(params.damper)(**{**params.damper.__dict__, "x0": args.x0})
+    damper = params.damper if args.x0 is None else dataclasses.replace(params.damper, x0=args.x0)
     peaks = hysteresis.run(damper, args.out, args.freq, args.amp, args.voltages, args.cycles)
     for p in peaks:
         print(f"{p['voltage_V']:4.1f} V: F in [{p['f_min_N']:8.1f}, {p['f_max_N']:8.1f}] N, "

@@ -12,15 +12,13 @@ from sim.parameters import ModelParameters
 
 from . import modal
 from .output import atomic_output_dir, display_path, markdown_table, write_csv
-from .paper_data import PAPER_DIR, load_printed
+from .paper_data import PAPER_DIR, load_printed, real_matrix
 from .plotting import plt, save
 
 
 def derived_symbolic(model_name: str, key: str) -> sp.Matrix:
-    mod = load_generated(model_name)
-    return sp.Matrix([[sp.sympify(c, locals={}) for c in row] for row in mod.SYMBOLIC[key]]).subs(
-        {s: sp.Symbol(str(s), real=True) for row in mod.SYMBOLIC[key] for c in row for s in sp.sympify(c).free_symbols}
-    )
+    """M, C or K of a generated model as a SymPy matrix."""
+    return real_matrix(load_generated(model_name).SYMBOLIC[key])
 
 
 def paper_comparison_rows(params: ModelParameters, modes: modal.Modes):

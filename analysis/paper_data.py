@@ -27,11 +27,17 @@ class PrintedModel:
         return np.diag([values[name] for name in self.mass_diagonal])
 
 
+def real_matrix(rows) -> sp.Matrix:
+    """A matrix of SymPy expression strings, every symbol real (as the derivation's are)."""
+    def real(text: str) -> sp.Expr:
+        expr = sp.sympify(text)
+        return expr.xreplace({s: sp.Symbol(s.name, real=True) for s in expr.free_symbols})
+    return sp.Matrix([[real(cell) for cell in row] for row in rows])
+
+
 def load_printed(model: str = "aircraft10") -> PrintedModel:
     raw = tomllib.loads((PAPER_DIR / f"{model}.toml").read_text())
-    names = {n: sp.Symbol(n, real=True) for row in raw["printed_stiffness"] for cell in row
-             for n in sp.sympify(cell).free_symbols for n in [str(n)]}
-    stiffness = sp.Matrix([[sp.sympify(cell, locals=names) for cell in row] for row in raw["printed_stiffness"]])
+    stiffness = real_matrix(raw["printed_stiffness"])
     return PrintedModel(
         published_frequencies=np.array(raw["published_natural_frequencies_rad_s"]),
         mass_diagonal=raw["printed_mass_diagonal"],

@@ -42,6 +42,11 @@ class SweepCase:
     seed: int
     variation: str = ""  # e.g. "M=1.1": multiply parameter M by 1.1
 
+    @classmethod
+    def of_row(cls, row: dict) -> "SweepCase":
+        """The case a metrics row (or ledger line) belongs to."""
+        return cls(**{k: row[k] for k in cls.__dataclass_fields__})
+
     @property
     def key(self) -> str:
         return f"{self.controller}|{self.speed:g}|{self.runway_class}|{self.seed}|{self.variation}"
@@ -102,14 +107,14 @@ def execute(cases, params_path, duration, scheduler: str | None = None, ledger: 
         for line in ledger.read_text().splitlines():
             if line.strip():
                 row = json.loads(line)
-                done[SweepCase(**{k: row[k] for k in SweepCase.__dataclass_fields__}).key] = row
+                done[SweepCase.of_row(row).key] = row
     todo = [c for c in cases if c.key not in done]
     chunks = _chunks(todo)
     bar = tqdm(total=len(cases), initial=len(cases) - len(todo), desc="sweep", disable=None if progress else True, unit="run")
 
     def record(rows):
         for row in rows:
-            done[SweepCase(**{k: row[k] for k in SweepCase.__dataclass_fields__}).key] = row
+            done[SweepCase.of_row(row).key] = row
         if ledger is not None:
             with open(ledger, "a") as fh:
                 fh.writelines(json.dumps(r) + "\n" for r in rows)

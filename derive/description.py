@@ -100,9 +100,6 @@ class ModelDescription:
     source: Path
     source_sha256: str
 
-    def symbol(self, name: str) -> sp.Symbol:
-        return sp.Symbol(name, real=True)
-
 
 def _require(table: dict, key: str, where: str):
     if key not in table:

@@ -3,7 +3,7 @@
 GENERATED FILE - DO NOT EDIT.  Regenerate with `make derive` (`mrgear derive`).
 Generator:   mrgear derive/codegen.py
 Source:      derive/models/aircraft10.toml
-Source hash: 72873a209062ad67ff32bdfb906874f298ca7dcd931d96fde7fef4e3335645f6
+Source hash: 556b75c6f0ca611125debed009c501ae3b1498d5ed413361561d76cf62b656a4
 SymPy:       1.14.0
 """
 
@@ -12,7 +12,7 @@ from collections.abc import Mapping
 import numpy as np
 
 MODEL_NAME = "aircraft10"
-SOURCE_SHA256 = "72873a209062ad67ff32bdfb906874f298ca7dcd931d96fde7fef4e3335645f6"
+SOURCE_SHA256 = "556b75c6f0ca611125debed009c501ae3b1498d5ed413361561d76cf62b656a4"
 SYMPY_VERSION = "1.14.0"
 COORDINATES = ('xp1', 'xp2', 'xk1', 'xk2', 'x', 'theta', 'beta', 'xt1', 'xt2', 'xt3')
 COORDINATE_LABELS = ('pilot 1', 'pilot 2', 'seat 1', 'seat 2', 'bounce', 'pitch', 'roll', 'front gear', 'rear-left gear', 'rear-right gear')

@@ -3,7 +3,7 @@
 GENERATED FILE - DO NOT EDIT.  Regenerate with `make derive` (`mrgear derive`).
 Generator:   mrgear derive/codegen.py
 Source:      derive/models/quarter_car.toml
-Source hash: 68e5cb6d20f05ab92b636506ef26c1697f6d6242f65754840051640004fcf8a0
+Source hash: dd3f7d5d0a7ac48a08f9fb5af1e48174788e5adca857d0c320a44b3df8de6e95
 SymPy:       1.14.0
 """
 
@@ -12,7 +12,7 @@ from collections.abc import Mapping
 import numpy as np
 
 MODEL_NAME = "quarter_car"
-SOURCE_SHA256 = "68e5cb6d20f05ab92b636506ef26c1697f6d6242f65754840051640004fcf8a0"
+SOURCE_SHA256 = "dd3f7d5d0a7ac48a08f9fb5af1e48174788e5adca857d0c320a44b3df8de6e95"
 SYMPY_VERSION = "1.14.0"
 COORDINATES = ('zs', 'zu')
 COORDINATE_LABELS = ('body', 'wheel')

@@ -58,10 +58,6 @@ class PIDHeaviside(Controller):
         p = np.column_stack([gains, vmax]).ravel()
         return np.append(p, self.derivative_tau)
 
-    @staticmethod
-    def flat_gains(gains) -> np.ndarray:
-        """((Kp1, Ki1, Kd1), ...) -> [Kp1, Ki1, Kd1, Kp2, ...], the PSO's vector."""
-        return np.asarray(gains, float).ravel()
 
 
 def heaviside_voltage(fc: float, f: float, vmax: float) -> float:
