@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from sim.controllers import Passive
-from sim.parameters import load_parameters
+from sim.parameters import ModelParameters
 from sim.road import load_scenario
 from sim.simulate import simulate, simulate_batch
 
@@ -53,20 +53,21 @@ def _best_of(fn, repeats: int) -> float:
     return best
 
 
-def run(out: Path, batch_runs: int = 200, repeats: int = 20, skip_reference: bool = False, tune: bool = False) -> dict:
-    params = load_parameters()
-    scenario = load_scenario(None, params.values, 3)
+def run(params: ModelParameters, out: Path, batch_runs: int = 200, repeats: int = 20, skip_reference: bool = False,
+        tune: bool = False) -> dict:
+    scenario = load_scenario(None, params.numeric())
     t0 = time.perf_counter()
     fast = simulate(params, scenario, Passive())
     first_call = time.perf_counter() - t0
     single = _best_of(lambda: simulate(params, scenario, Passive()), repeats)
     results = {
+        "model": params.model,
         "machine": f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}",
         "scenario": scenario.name, "duration_s": scenario.duration,
         "first_call_s": first_call, "single_run_s": single,
         "realtime_factor": scenario.duration / single,
     }
-    print(f"single 8 s passive run (fast kernel): {single * 1e3:.2f} ms (first call incl. cache load {first_call:.2f} s)")
+    print(f"single {scenario.duration:g} s passive run of {params.model} (fast kernel): {single * 1e3:.2f} ms (first call incl. cache load {first_call:.2f} s)")
     if not skip_reference:
         t0 = time.perf_counter()
         ref = simulate(params, scenario, Passive(), solver="reference")
@@ -89,14 +90,22 @@ def run(out: Path, batch_runs: int = 200, repeats: int = 20, skip_reference: boo
     from derive.codegen import render_module
     from derive.description import load_model
     from derive.lagrange import derive
-    render_module(derive(load_model("aircraft10")))
-    results["derive_aircraft10_s"] = time.perf_counter() - t0
-    print(f"symbolic derivation + code generation of aircraft10: {results['derive_aircraft10_s']:.2f} s")
+    try:
+        render_module(derive(load_model(params.model)))
+        results["derive_s"] = time.perf_counter() - t0
+        print(f"symbolic derivation + code generation of {params.model}: {results['derive_s']:.2f} s")
+    except Exception as err:  # a model without a shipped description: nothing to time
+        print(f"derivation not timed ({err})")
     if tune:
         from sim.pso import PSOSettings
         from sim.tuning import tune_pid
+
+        from .tune import pid_template
+        from sim.gains import load_gains
+        template = pid_template(params.numeric(), load_gains(None, params.numeric()))
         t0 = time.perf_counter()
-        tune_pid(params, scenario, PSOSettings(particles=30, iterations=50, seed=0), progress=False, with_de=False)
+        tune_pid(params, scenario, PSOSettings(particles=30, iterations=50, seed=0), progress=False, with_de=False,
+                 template=template)
         results["tune_30x50_s"] = time.perf_counter() - t0
         print(f"PSO tuning, 30 particles x 50 iterations (1530 simulations): {results['tune_30x50_s']:.1f} s")
     with atomic_output_dir(out) as tmp:

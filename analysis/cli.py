@@ -3,19 +3,16 @@
 from __future__ import annotations
 
 import argparse
+import os
+import signal
 import sys
 from pathlib import Path
 
 from sim.errors import MrgearError
 
+from .cli_sim import add_model_args
+
 RESULTS = Path("results")
-
-
-def _add_params(p: argparse.ArgumentParser, model: bool = True) -> None:
-    if model:
-        p.add_argument("--model", default="aircraft10", help="generated model to use (default: %(default)s)")
-    p.add_argument("--params", type=Path, default=None,
-                   help="parameter TOML file (default: params/<model>.toml)")
 
 
 def cmd_derive(args) -> None:
@@ -31,15 +28,16 @@ def cmd_derive(args) -> None:
         return
     for name in names:
         written = generate(name)
-        print(f"{name}: " + (", ".join(str(p.name) for p in written) + " written" if written else "up to date"))
+        print(f"{name}: " + (", ".join(str(p) for p in written) + " written" if written else "up to date"))
 
 
 def cmd_modal(args) -> None:
-    from sim.parameters import load_parameters
-
     from . import modal_report
+    from .cli_sim import load_model_params
 
-    params = load_parameters(args.params, args.model)
+    params = load_model_params(args)
+    if args.damper_viscous is not None and not args.damper_viscous >= 0:
+        raise MrgearError(f"--damper-viscous {args.damper_viscous}: a viscous coefficient must not be negative")
     summary = modal_report.run(params, args.out, viscous=args.damper_viscous)
     for i, (w, label) in enumerate(zip(summary["omega_rad_s"], summary["labels"]), 1):
         print(f"mode {i:2d}: {w:10.4f} rad/s  {label}")
@@ -47,24 +45,33 @@ def cmd_modal(args) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from .cli_sim import finite_float
+
     parser = argparse.ArgumentParser(
         prog="mrgear",
         description="Semi-active (MR damper) aircraft landing gear: derive models, analyse, simulate, control.",
     )
+    parser.add_argument("--generated", type=Path, default=None, metavar="DIR",
+                        help="directory for generated model modules of your own: `derive` writes there and every "
+                             "command looks there first (default: $MRGEAR_GENERATED_DIR, else the package's generated/)")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
-    p = sub.add_parser("derive", help="regenerate generated/ from derive/models (writes only changed files)",
-                       description="Derive the equations of motion of model descriptions and emit generated/.")
-    p.add_argument("models", nargs="*", help="model names (default: every model in derive/models)")
+    p = sub.add_parser("derive", help="regenerate generated/ from model descriptions (writes only changed files)",
+                       description="Derive the equations of motion of model descriptions and emit their numeric "
+                                   "modules. A model whose generated module records its description's hash is not "
+                                   "derived again.")
+    p.add_argument("models", nargs="*", metavar="NAME|FILE.toml",
+                   help="shipped model names or description files (default: every model in derive/models); a "
+                        "file's module is generated/<[model] name>.py")
     p.add_argument("--check", action="store_true", help="only check that generated/ is up to date; exit 1 if stale")
     p.set_defaults(func=cmd_derive)
 
     p = sub.add_parser("modal", help="natural frequencies, mode shapes, damped modes, paper comparison",
                        description="Modal analysis of a model; writes CSV and Markdown tables and a mode-shape figure.")
-    _add_params(p)
-    p.add_argument("--damper-viscous", type=float, default=None, metavar="NS_PER_M",
+    add_model_args(p)
+    p.add_argument("--damper-viscous", type=finite_float, default=None, metavar="NS_PER_M",
                    help="viscous coefficient of each MR damper for the damped modes, before gear force "
-                        "scaling, N s/m (default: c0a of the parameter file)")
+                        "scaling, N s/m, >= 0 (default: c0a of the parameter file)")
     p.add_argument("--out", type=Path, default=RESULTS / "modal", help="output directory (default: %(default)s)")
     p.set_defaults(func=cmd_modal)
 
@@ -74,19 +81,50 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+class _Terminated(BaseException):
+    """SIGTERM, handled like Ctrl-C: temporaries removed, earlier results kept."""
+
+
+def _on_sigterm(signum, frame):
+    raise _Terminated()
+
+
 def main(argv: list[str] | None = None) -> int:
     from derive.description import ModelDescriptionError
+    from sim.atomic import check_output, start_run
 
-    args = build_parser().parse_args(argv)
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.generated is not None:
+        os.environ["MRGEAR_GENERATED_DIR"] = str(args.generated.resolve())
+    start_run(args.command)
+    previous = signal.signal(signal.SIGTERM, _on_sigterm) if _main_thread() else None
     try:
+        out = getattr(args, "out", None)
+        if out is not None and args.command not in ("report", "reproduce"):
+            check_output(Path(out))  # before any work: an --out we may not replace
         args.func(args)
     except (MrgearError, ModelDescriptionError) as err:
-        print(f"mrgear {args.command}: error: {err}", file=sys.stderr)
+        print(f"mrgear {args.command}: error: {_one_line(err)}", file=sys.stderr)
         return 1
-    except KeyboardInterrupt:
-        print(f"mrgear {args.command}: interrupted; earlier results left untouched", file=sys.stderr)
-        return 130
+    except (KeyboardInterrupt, _Terminated) as err:
+        what = "terminated" if isinstance(err, _Terminated) else "interrupted"
+        print(f"mrgear {args.command}: {what}; earlier results left untouched", file=sys.stderr)
+        return 130 if isinstance(err, KeyboardInterrupt) else 143
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
     return 0
+
+
+def _one_line(err: Exception) -> str:
+    return " ".join(str(err).split())
+
+
+def _main_thread() -> bool:
+    import threading
+
+    return threading.current_thread() is threading.main_thread()
 
 
 if __name__ == "__main__":

@@ -1,4 +1,4 @@
-"""Controller-side subcommands of `mrgear`: compare, tune, report, reproduce."""
+"""Controller-side subcommands of `mrgear`: compare, tune, freq, sweep, report, reproduce."""
 
 from __future__ import annotations
 
@@ -6,17 +6,22 @@ from pathlib import Path
 
 from sim.errors import MrgearError
 
-from .cli_sim import RESULTS, add_common, controller_from_name, load_case, parse_floats, positive_float, positive_int
+from .cli_sim import (RESULTS, add_model_args, build_controllers, load_case, load_gains, load_model_params, name_list,
+                      parse_floats, positive_float, positive_int)
+
+TUNABLE = ["pid", "skyhook-continuous", "hybrid", "lqr"]
 
 
 def cmd_compare(args) -> None:
     from . import compare
 
-    params, scenario = load_case(args)
-    controllers = [controller_from_name(n.strip()) for n in args.controllers.split(",") if n.strip()]
+    params, model, scenario = load_case(args)
+    controllers = build_controllers(args.controllers, model, load_gains(args, model))
     summary = compare.run(params, scenario, controllers, args.out)
-    agree = sum(c["agree"] == "yes" for c in summary["claims"])
-    print(f"{agree} of {len(summary['claims'])} of the paper's claims hold; wrote {args.out}/")
+    if summary["claims"]:
+        agree = sum(c["agree"] == "yes" for c in summary["claims"])
+        print(f"{agree} of {len(summary['claims'])} of the paper's claims hold")
+    print(f"{len(summary['figures'])} figures, metrics.csv; wrote {args.out}/")
 
 
 def cmd_tune(args) -> None:
@@ -24,26 +29,31 @@ def cmd_tune(args) -> None:
 
     from . import tune
 
-    params, scenario = load_case(args)
+    params, model, scenario = load_case(args)
     settings = PSOSettings(particles=args.particles, iterations=args.iterations, seed=args.seed)
+    gains = load_gains(args, model)
+    out = args.out if args.out is not None else RESULTS / ("tune" if args.law == "pid" else f"tune-{args.law}")
     if args.law != "pid":
-        out = args.out if args.out != RESULTS / "tune" else RESULTS / f"tune-{args.law}"
-        s = tune.run_law(params, scenario, args.law, settings, out, progress=not args.quiet)
-        print(f"PSO J = {s['best_fitness']:.4f} for {args.law} in {s['elapsed_s']:.1f} s; wrote {out}/")
+        s = tune.run_law(params, scenario, args.law, settings, out, gains, progress=not args.quiet)
+        print(f"PSO J = {s['best_fitness']:.4f} for {args.law} in {s['elapsed_s']:.1f} s; wrote {out}/ (gains.toml)")
         return
-    s = tune.run(params, scenario, settings, args.out, with_de=not args.no_de, progress=not args.quiet)
-    print(f"PSO J = {s['pso_best_fitness']:.4f} (Table 2: {s['table2_fitness']:.4f}, DE: {s['de_best_fitness']:.4f}) "
-          f"in {s['elapsed_s']:.1f} s; wrote {args.out}/")
+    s = tune.run(params, scenario, settings, out, gains, with_de=not args.no_de, progress=not args.quiet)
+    ref = f"{s['reference_fitness']:.4f}" if s["reference_fitness"] is not None else "none"
+    de = f"{s['de_best_fitness']:.4f}" if s["de_best_fitness"] is not None else "skipped"
+    print(f"PSO J = {s['pso_best_fitness']:.4f} (gains file: {ref}, DE: {de}) in {s['elapsed_s']:.1f} s; "
+          f"wrote {out}/ (gains.toml)")
 
 
 def cmd_freq(args) -> None:
-    from sim.parameters import load_parameters
-
     from . import freq_report
 
     if args.fmin >= args.fmax:
         raise MrgearError(f"--fmin {args.fmin} must be below --fmax {args.fmax}")
-    params = load_parameters(args.params, "aircraft10")
+    if not 0.0 <= args.voltage <= 5.0:
+        raise MrgearError(f"--voltage {args.voltage}: must be in [0, 5] V")
+    params = load_model_params(args)
+    from .stepped_sine import tire_weights
+    tire_weights(params.numeric(), args.tires)  # refuse an unknown selection before any work
     summary = freq_report.run(params, args.out, voltage=args.voltage, amplitude=args.amplitude, fmin=args.fmin,
                               fmax=args.fmax, sine_points=args.points, progress=not args.quiet, tires=args.tires)
     for a, s, t, p, m in summary["amplitude_study"]:
@@ -52,29 +62,34 @@ def cmd_freq(args) -> None:
 
 
 def cmd_sweep(args) -> None:
+    from sim.road import ISO8608_GD_N0
+
     from . import sweep
 
-    controllers = [c.strip() for c in args.controllers.split(",") if c.strip()]
-    for name in controllers:
-        controller_from_name(name)  # fail early on an unknown name
-    classes = [c.strip().upper() for c in args.runway_classes.split(",") if c.strip()]
-    from sim.road import ISO8608_GD_N0
+    params = load_model_params(args)
+    model = params.numeric()
+    build_controllers(args.controllers, model, load_gains(args, model))  # fail early on a bad name or missing gains
+    classes = [c.upper() for c in args.runway_classes]
     bad = [c for c in classes if c not in ISO8608_GD_N0]
     if bad:
         raise MrgearError(f"unknown runway class(es) {bad}: ISO 8608 classes are A-H")
-    from sim.parameters import load_parameters
-    known = load_parameters(args.params).values
+    bad = [v for v in args.speeds if not v > 0]
+    if bad:
+        raise MrgearError(f"--speeds {bad}: taxi speeds must be positive (m/s)")
     variations = [""]
     for spec in args.vary:
         name, _, factors = spec.partition("=")
-        if name not in known:
+        if name not in params.values:
             raise MrgearError(f"--vary {spec}: unknown parameter '{name}'")
         try:
-            variations += [f"{name}={float(f):g}" for f in factors.split(",")]
+            values = [float(f) for f in factors.split(",")]
         except ValueError:
             raise MrgearError(f"--vary {spec}: factors must be numbers, e.g. M=0.9,1.1") from None
-    rows = sweep.run(args.out, controllers, args.speeds, classes, args.seeds, variations, args.duration,
-                     args.params, args.scheduler, progress=not args.quiet)
+        for f in values:
+            params.with_values(**{name: params.values[name] * f})  # refuses a factor that makes it invalid
+        variations += [f"{name}={f:g}" for f in values]
+    rows = sweep.run(args.out, params, args.controllers, args.speeds, classes, args.seeds, variations, args.duration,
+                     getattr(args, "gains", None), args.scheduler, progress=not args.quiet)
     print(f"{len(rows)} runs; wrote {args.out}/")
 
 
@@ -92,52 +107,58 @@ def cmd_reproduce(args) -> None:
 
 
 def register(sub) -> None:
-    p = sub.add_parser("compare", help="passive vs PID vs fuzzy on a scenario (Figs 9-10, 13-19, 21-23)",
-                       description="Run several voltage laws on one scenario and write the paper's comparison figures.")
-    add_common(p)
+    p = sub.add_parser("compare", help="several voltage laws on a scenario (the paper's Figs 9-10, 12-19, 21-23)",
+                       description="Run several voltage laws on one scenario; write a figure and CSV per shown "
+                                   "coordinate, voltages, forces, runway, metrics.csv (and the paper's claims table "
+                                   "for the paper's model).")
+    add_model_args(p, gains=True)
     p.add_argument("--scenario", type=Path, default=None, help="scenario TOML (default: scenarios/paper.toml)")
-    p.add_argument("--controllers", default="passive,pid,fuzzy",
-                   help="comma-separated laws: passive, constant:V, pid, fuzzy, skyhook, groundhook, hybrid, lqr, "
-                        "passive-on (default: %(default)s)")
+    p.add_argument("--controllers", type=name_list, default=["passive", "pid", "fuzzy"],
+                   help="comma-separated laws: passive, constant:V, pid, fuzzy, skyhook, skyhook-continuous, "
+                        "groundhook, hybrid, lqr, passive-on (default: passive,pid,fuzzy)")
     p.add_argument("--out", type=Path, default=RESULTS / "compare", help="output directory (default: %(default)s)")
     p.set_defaults(func=cmd_compare)
 
-    p = sub.add_parser("tune", help="tune the nine PID gains (or a semi-active law's) by PSO, with a DE baseline",
-                       description="Particle swarm optimisation of a law's gains on a scenario (eqs 21-22).")
-    add_common(p)
+    p = sub.add_parser("tune", help="tune a law's gains (PID by default) by PSO, with a DE baseline; writes gains.toml",
+                       description="Particle swarm optimisation of a law's gains on a scenario (eqs 21-22). Writes "
+                                   "gains.toml, which --gains of simulate, compare and sweep reads back.")
+    add_model_args(p, gains=True)
     p.add_argument("--scenario", type=Path, default=None, help="scenario TOML (default: scenarios/paper.toml)")
-    p.add_argument("--particles", type=positive_int, default=30, help="swarm size (default: %(default)s)")
+    p.add_argument("--particles", type=positive_int, default=30, help="swarm size, at least 2 (default: %(default)s)")
     p.add_argument("--iterations", type=positive_int, default=50, help="PSO iterations (default: %(default)s)")
     p.add_argument("--seed", type=int, default=0, help="random seed; same seed, same gains (default: %(default)s)")
-    p.add_argument("--law", default="pid", choices=["pid", "skyhook-continuous", "hybrid", "lqr"],
+    p.add_argument("--law", default="pid", choices=TUNABLE,
                    help="which law's gains to tune (default: %(default)s; the DE baseline runs for pid)")
     p.add_argument("--no-de", action="store_true", help="skip the differential-evolution baseline")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
-    p.add_argument("--out", type=Path, default=RESULTS / "tune", help="output directory (default: %(default)s)")
+    p.add_argument("--out", type=Path, default=None,
+                   help="output directory (default: results/tune, or results/tune-<law> for another law)")
     p.set_defaults(func=cmd_tune)
 
     p = sub.add_parser("freq", help="frequency responses: Fig. 20, linear views vs stepped sine, voltage sweep",
                        description="Linear views of the MR gear (python-control) against the nonlinear stepped-sine response.")
-    add_common(p)
-    p.add_argument("--voltage", type=float, default=0.0, help="MR voltage, V (default: %(default)s)")
+    add_model_args(p)
+    p.add_argument("--voltage", type=float, default=0.0, help="MR voltage in [0, 5] V (default: %(default)s)")
     p.add_argument("--amplitude", type=positive_float, default=0.005, help="ground amplitude of the stepped sine, m (default: %(default)s)")
     p.add_argument("--fmin", type=positive_float, default=0.2, help="lowest frequency, Hz (default: %(default)s)")
     p.add_argument("--fmax", type=positive_float, default=25.0, help="highest frequency, Hz (default: %(default)s)")
     p.add_argument("--points", type=positive_int, default=28, help="stepped-sine frequencies (default: %(default)s)")
-    p.add_argument("--tires", choices=["all", "front", "rear_left", "rear_right"], default="all",
-                   help="which tires the ground moves for the views-vs-stepped-sine comparison: all in phase, "
-                        "or one alone (default: %(default)s)")
+    p.add_argument("--tires", default="all", metavar="all|FORCE|INPUT",
+                   help="which tires the ground moves for the views-vs-stepped-sine comparison: all in phase, or "
+                        "the one under a force element (e.g. rear_left) or a runway input (e.g. xg2) alone "
+                        "(default: %(default)s)")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.add_argument("--out", type=Path, default=RESULTS / "freq", help="output directory (default: %(default)s)")
     p.set_defaults(func=cmd_freq)
 
     p = sub.add_parser("sweep", help="controllers x speeds x ISO 8608 runways x realisations, locally or on Dask",
                        description="Ride-comfort sweep; resumable; --scheduler sends batched runs to a Dask cluster.")
-    p.add_argument("--params", default=None, help="parameter TOML file (default: params/aircraft10.toml)")
-    p.add_argument("--controllers", default="passive,pid,fuzzy,skyhook,hybrid",
-                   help="comma-separated laws (default: %(default)s)")
+    add_model_args(p, gains=True)
+    p.add_argument("--controllers", type=name_list, default=["passive", "pid", "fuzzy", "skyhook", "hybrid"],
+                   help="comma-separated laws (default: passive,pid,fuzzy,skyhook,hybrid)")
     p.add_argument("--speeds", type=parse_floats, default=[5.0, 10.0, 20.0], help="taxi speeds, m/s (default: 5,10,20)")
-    p.add_argument("--runway-classes", default="A,B,C", help="ISO 8608 classes A-H (default: %(default)s)")
+    p.add_argument("--runway-classes", type=name_list, default=["A", "B", "C"],
+                   help="comma-separated ISO 8608 classes A-H (default: A,B,C)")
     p.add_argument("--seeds", type=positive_int, default=2, help="runway realisations per case (default: %(default)s)")
     p.add_argument("--vary", action="append", default=[], metavar="NAME=F1,F2",
                    help="also run with parameter NAME multiplied by each factor (repeatable), e.g. M=0.9,1.1")
@@ -154,7 +175,8 @@ def register(sub) -> None:
     p.set_defaults(func=cmd_report)
 
     p = sub.add_parser("reproduce", help="the whole paper reproduction into results/ (what `make reproduce` runs)",
-                       description="derive (only what is stale), modal, hysteresis, compare, tune, freq, sweep, bench, report.")
+                       description="derive (only what is stale), modal, hysteresis, compare, tune, freq, sweep, bench, "
+                                   "report, all on the paper's model aircraft10.")
     p.add_argument("--out", type=Path, default=RESULTS, help="results directory (default: %(default)s)")
     p.add_argument("--quick", action="store_true", help="smaller tuning and sweep budgets (for a fast look)")
     p.set_defaults(func=cmd_reproduce)

@@ -1,28 +1,43 @@
-"""Simulation-side subcommands of `mrgear` (registered by analysis.cli)."""
+"""Simulation-side subcommands of `mrgear` (registered by analysis.cli), and the options they share."""
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
+import math
 from pathlib import Path
 
 from sim.errors import MrgearError
 
 RESULTS = Path("results")
+DEFAULT_MODEL = "aircraft10"
 
 
 def parse_floats(text: str) -> list[float]:
+    """Comma-separated finite numbers, at least one."""
     try:
-        return [float(v) for v in text.split(",") if v.strip()]
+        values = [float(v) for v in text.split(",") if v.strip()]
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got '{text}'") from None
+    if not values:
+        raise argparse.ArgumentTypeError("expected at least one number")
+    if not all(math.isfinite(v) for v in values):
+        raise argparse.ArgumentTypeError(f"expected finite numbers, got '{text}'")
+    return values
 
 
-def positive_float(text: str) -> float:
+def finite_float(text: str) -> float:
     try:
         value = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected a number, got '{text}'") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"expected a finite number, got {text}")
+    return value
+
+
+def positive_float(text: str) -> float:
+    value = finite_float(text)
     if not value > 0:
         raise argparse.ArgumentTypeError(f"expected a positive number, got {value}")
     return value
@@ -38,48 +53,99 @@ def positive_int(text: str) -> int:
     return value
 
 
-def controller_from_name(name: str):
-    """'passive', 'constant:V', 'pid', 'fuzzy' -> a controller with the paper's defaults."""
-    from sim.controllers import ConstantVoltage, FuzzyController, Passive, PIDHeaviside
-
-    if name == "passive":
-        return Passive()
-    if name.startswith("constant:"):
-        try:
-            return ConstantVoltage(voltage=float(name.split(":", 1)[1]))
-        except ValueError:
-            raise MrgearError(f"controller '{name}': constant:V needs a voltage in V, e.g. constant:1.5") from None
-    if name == "pid":
-        return PIDHeaviside()
-    if name == "fuzzy":
-        return FuzzyController()
-    from sim.controllers.semi_active import by_name
-    law = by_name(name)
-    if law is None:
-        raise MrgearError(f"unknown controller '{name}' (passive, constant:V, pid, fuzzy, skyhook, ...)")
-    return law
+def name_list(text: str) -> list[str]:
+    """Comma-separated names, at least one."""
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    if not names:
+        raise argparse.ArgumentTypeError("expected at least one name")
+    return names
 
 
-def add_common(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--params", type=Path, default=None, help="parameter TOML file (default: params/aircraft10.toml)")
+def add_model_args(p: argparse.ArgumentParser, gains: bool = False) -> None:
+    """--model, --params (and --gains for commands that run voltage laws)."""
+    p.add_argument("--model", default=DEFAULT_MODEL, metavar="NAME|FILE.toml",
+                   help="a model shipped in derive/models, or a model description file derived with "
+                        "`mrgear derive FILE.toml` (default: %(default)s)")
+    p.add_argument("--params", type=Path, default=None, metavar="FILE",
+                   help="parameter TOML file (default: params/<model>.toml)")
+    if gains:
+        p.add_argument("--gains", type=Path, default=None, metavar="FILE",
+                       help="controller gains TOML file, as `mrgear tune` writes it (default: params/<model>.gains.toml "
+                            "if it exists; the paper's Table 2 for aircraft10)")
+
+
+def resolve_model(text: str) -> str:
+    """The generated model a --model value names, refusing a missing or stale one.
+
+    ``FILE.toml``: the description's ``[model] name``; its generated module must
+    record the file's current hash (else: run `mrgear derive FILE.toml`).
+    """
+    import generated
+    from derive.codegen import is_fresh
+    from derive.description import MODELS_DIR, load_model
+
+    path = Path(text)
+    is_file = path.suffix == ".toml"
+    if not is_file and not (MODELS_DIR / f"{text}.toml").is_file():
+        if generated.find(text) is None:
+            raise MrgearError(f"no generated model '{text}': give a shipped model name or a description FILE.toml "
+                              "(derived with `mrgear derive FILE.toml`)")
+        return text  # a generated module without its description: nothing to compare against
+    desc = load_model(path if is_file else text)
+    module = generated.find(desc.name)
+    again = f"mrgear derive {text}" if is_file else "mrgear derive"
+    if module is None:
+        raise MrgearError(f"no generated model '{desc.name}' for {desc.source}: run `{again}` first")
+    if not is_fresh(desc, module.parent):
+        raise MrgearError(f"generated code of '{desc.name}' ({module}) is stale: {desc.source} changed since it "
+                          f"was derived; run `{again}`")
+    return desc.name
+
+
+def load_model_params(args):
+    from sim.atomic import note_run
+    from sim.parameters import load_parameters
+
+    params = load_parameters(args.params, resolve_model(args.model))
+    note_run(**params.provenance())
+    return params
 
 
 def load_case(args):
-    from sim.parameters import load_parameters
+    """Parameters, numeric model and scenario of a command's --model, --params and --scenario."""
     from sim.road import load_scenario
 
-    params = load_parameters(args.params, "aircraft10")
-    scenario = load_scenario(getattr(args, "scenario", None), params.values, len(params.numeric().inputs))
-    return params, scenario
+    params = load_model_params(args)
+    model = params.numeric()
+    scenario = load_scenario(getattr(args, "scenario", None), model)
+    return params, model, scenario
+
+
+def load_gains(args, model):
+    from sim.gains import load_gains as load
+
+    return load(getattr(args, "gains", None), model)
+
+
+def build_controllers(names: list[str], model, gains) -> list:
+    from sim.controllers.factory import build
+
+    built = [build(name, model, gains) for name in names]
+    seen = [c.name for c in built]
+    twice = sorted({n for n in seen if seen.count(n) > 1})
+    if twice:
+        raise MrgearError(f"controllers named twice: {twice}")
+    return built
 
 
 def cmd_hysteresis(args) -> None:
-    from sim.parameters import load_parameters
-
     from . import hysteresis
 
-    params = load_parameters(args.params, "aircraft10")
+    params = load_model_params(args)
     damper = params.damper if args.x0 is None else dataclasses.replace(params.damper, x0=args.x0)
+    bad = [v for v in args.voltages if not 0.0 <= v <= 5.0]
+    if bad:
+        raise MrgearError(f"--voltages {bad}: every voltage must be in [0, 5] V (the range every law is clipped to)")
     peaks = hysteresis.run(damper, args.out, args.freq, args.amp, args.voltages, args.cycles)
     for p in peaks:
         print(f"{p['voltage_V']:4.1f} V: F in [{p['f_min_N']:8.1f}, {p['f_max_N']:8.1f}] N, "
@@ -90,19 +156,21 @@ def cmd_hysteresis(args) -> None:
 def cmd_simulate(args) -> None:
     from sim.simulate import simulate
 
-    params, scenario = load_case(args)
-    result = simulate(params, scenario, controller_from_name(args.controller), dt=args.dt, solver=args.solver)
+    params, model, scenario = load_case(args)
+    controller = build_controllers([args.controller], model, load_gains(args, model))[0]
+    result = simulate(params, scenario, controller, dt=args.dt, solver=args.solver)
     result.save(args.out)
     m = result.metrics()
-    for name in ("x", "theta", "beta", "xp1_acc", "xp2_acc"):
-        print(f"{name:8s} rms {m[name]['rms']:.4g}  peak {m[name]['peak']:.4g}")
+    for name in model.roles.fitness:
+        print(f"{name + '_acc':12s} rms {m[name + '_acc']['rms']:.4g}  peak {m[name + '_acc']['peak']:.4g}")
     print(f"wrote {args.out}/signals.csv, metrics.json")
 
 
 def cmd_bench(args) -> None:
     from . import bench
 
-    bench.run(args.out, batch_runs=args.batch_runs, repeats=args.repeats, skip_reference=args.skip_reference,
+    params = load_model_params(args)
+    bench.run(params, args.out, batch_runs=args.batch_runs, repeats=args.repeats, skip_reference=args.skip_reference,
               tune=args.tune)
 
 
@@ -110,23 +178,25 @@ def register(sub) -> None:
     from sim.simulate import DEFAULT_DT
 
     p = sub.add_parser("hysteresis", help="MR damper alone under a sinusoidal stroke (Fig. 11)",
-                       description="Force-displacement and force-velocity loops of one MR damper.")
-    add_common(p)
+                       description="Force-displacement and force-velocity loops of one MR damper (the [mr_damper] "
+                                   "table of the model's parameter file).")
+    add_model_args(p)
     p.add_argument("--freq", type=positive_float, default=2.0, help="stroke frequency, Hz (default: %(default)s)")
     p.add_argument("--amp", type=positive_float, default=0.005, help="stroke amplitude, m (default: %(default)s)")
     p.add_argument("--voltages", type=parse_floats, default=[0.0, 2.0, 4.0],
-                   help="comma-separated voltages, V (default: 0,2,4)")
-    p.add_argument("--x0", type=float, default=None, help="accumulator preload x0, m (default: from the parameter file)")
+                   help="comma-separated voltages in [0, 5] V (default: 0,2,4)")
+    p.add_argument("--x0", type=finite_float, default=None, help="accumulator preload x0, m (default: from the parameter file)")
     p.add_argument("--cycles", type=positive_int, default=5, help="cycles to run; the last is reported (default: %(default)s)")
     p.add_argument("--out", type=Path, default=RESULTS / "hysteresis", help="output directory (default: %(default)s)")
     p.set_defaults(func=cmd_hysteresis)
 
     p = sub.add_parser("simulate", help="one nonlinear taxi run; signals CSV + metrics.json",
-                       description="Simulate the aircraft on a runway scenario with one voltage law.")
-    add_common(p)
+                       description="Simulate a model on a runway scenario with one voltage law.")
+    add_model_args(p, gains=True)
     p.add_argument("--scenario", type=Path, default=None, help="scenario TOML (default: scenarios/paper.toml)")
     p.add_argument("--controller", default="passive",
-                   help="passive, constant:V, pid, fuzzy, skyhook, groundhook, hybrid, lqr, passive-on (default: %(default)s)")
+                   help="passive, constant:V, pid, fuzzy, skyhook, skyhook-continuous, groundhook, hybrid, lqr, "
+                        "passive-on (default: %(default)s)")
     p.add_argument("--dt", type=positive_float, default=DEFAULT_DT, help="integrator step, s (default: %(default)s)")
     p.add_argument("--solver", choices=["fast", "reference"], default="fast",
                    help="fast: compiled kernel; reference: scipy solve_ivp Radau (constant voltages only)")
@@ -135,10 +205,11 @@ def register(sub) -> None:
 
     p = sub.add_parser("bench", help="speed of the kernel against a plain scipy baseline, side by side",
                        description="Times the compiled kernel, the scipy reference and a parallel batch in one run.")
+    add_model_args(p)
     p.add_argument("--batch-runs", type=positive_int, default=200, help="runs in the batch (default: %(default)s)")
     p.add_argument("--repeats", type=positive_int, default=20, help="repeats of the single run; best is kept (default: %(default)s)")
     p.add_argument("--skip-reference", action="store_true", help="skip the (slow, ~30 s) scipy reference run")
-    p.add_argument("--tune", action="store_true", help="also time a 30 x 50 PSO tuning run")
+    p.add_argument("--tune", action="store_true", help="also time a 30 x 50 PSO tuning run of the PID gains")
     p.add_argument("--out", type=Path, default=RESULTS / "bench", help="output directory (default: %(default)s)")
     p.set_defaults(func=cmd_bench)
 

@@ -1,4 +1,12 @@
-"""`mrgear freq`: Fig. 20, the three linear views against the stepped-sine response, a voltage sweep."""
+"""`mrgear freq`: Fig. 20, the three linear views against the stepped-sine response, a voltage sweep.
+
+Which outputs are drawn comes from the model's roles (sim.model.Roles): the
+frequency-response figure shows every shown coordinate, all tires moving in
+phase except for a roll coordinate, which is driven by the left-track tires
+alone (a symmetric aircraft does not roll when every tire moves together);
+the detailed comparisons use the body's heave and pitch and the first
+occupant (else the first shown coordinates).
+"""
 
 from __future__ import annotations
 
@@ -12,15 +20,37 @@ from . import frequency as fr
 from . import modal
 from . import stepped_sine as ssr
 from .output import atomic_output_dir, markdown_table, write_csv
+from .paper_data import generic_figure, study_for
 from .plotting import plt, save
 
-#: Fig. 20 outputs: (output, label, unit per m of ground input, tire selection)
-FIG20 = (
-    ("x", "bounce", "m/m", "all"), ("theta", "pitch", "rad/m", "all"), ("beta", "roll", "rad/m", "rear_left"),
-    ("xp1", "pilot 1", "m/m", "all"), ("xp2", "pilot 2", "m/m", "all"),
-    ("xk1", "seat 1", "m/m", "all"), ("xk2", "seat 2", "m/m", "all"),
-)
-COMPARE_OUTPUTS = (("x", "bounce [m/m]"), ("theta", "pitch [rad/m]"), ("xp1", "pilot 1 [m/m]"), ("xp1_acc", "pilot 1 acc. [(m/s$^2$)/m]"))
+
+def response_outputs(model) -> list[tuple[str, str, str, str]]:
+    """(coordinate, label, unit per m of ground input, tire selection) of every shown coordinate."""
+    roles = model.roles
+    left = [name for name, track in zip(model.inputs, model.input_tracks) if track == "left"]
+    rows = []
+    for c in roles.shown:
+        tires = left[0] if roles.roles[model.index(c)] == "roll" and len(left) == 1 else "all"
+        rows.append((c, roles.label(c), f"{roles.unit(c)}/m", tires))
+    return rows
+
+
+def reference_output(model) -> str:
+    """The output the amplitude study and the voltage sweep follow: the body's heave, else the first shown."""
+    return model.roles.role_of("heave") or model.roles.shown[0]
+
+
+def compare_outputs(model) -> list[tuple[str, str]]:
+    """(output, axis label) of the detailed comparisons: heave, pitch, an occupant, and its acceleration."""
+    roles = model.roles
+    picks = [roles.role_of("heave"), roles.role_of("pitch"), (roles.comfort or [None])[0]]
+    picks = list(dict.fromkeys(c for c in picks if c)) or roles.shown[:3]
+    outputs = [(c, f"{roles.label(c)} [{roles.unit(c)}/m]") for c in picks]
+    E = np.linalg.solve(model.M, model.B_gd)
+    if not np.any(E[model.index(picks[-1])]):  # an acceleration output needs no ground damper on it
+        c = picks[-1]
+        outputs.append((f"{c}_acc", f"{roles.label(c)} acc. [({roles.unit(c)}/s$^2$)/m]"))
+    return outputs
 
 
 def _curve_csv(path: Path, freqs, curves: dict[str, np.ndarray]) -> None:
@@ -32,36 +62,41 @@ def _curve_csv(path: Path, freqs, curves: dict[str, np.ndarray]) -> None:
     write_csv(path, header, np.column_stack(cols))
 
 
-def fig20(params, freqs, voltage, tmp: Path) -> list[tuple]:
+def fig20(params, freqs, voltage, tmp: Path) -> tuple[list[tuple], str]:
     model = params.numeric()
     sys = fr.linear_system(model, fr.structural_damping(params, voltage), name="structural")
     curves, peak_rows = {}, []
-    fig, axes = plt.subplots(2, 4, figsize=(14, 6.5))
-    for ax, (out, label, unit, tires) in zip(axes.flat, FIG20):
-        H = fr.response(sys, freqs, ssr.tire_weights(model.inputs, tires))[sys.output_labels.index(out)]
+    outputs = response_outputs(model)
+    cols = min(4, len(outputs))
+    rows = int(np.ceil(len(outputs) / cols))
+    fig, axes = plt.subplots(rows, cols, figsize=(3.5 * cols, 3.25 * rows), squeeze=False)
+    for ax in axes.flat[len(outputs):]:
+        ax.axis("off")
+    for ax, (out, label, unit, tires) in zip(axes.flat, outputs):
+        H = fr.response(sys, freqs, ssr.tire_weights(model, tires))[sys.output_labels.index(out)]
         curves[f"{out}_{tires}"] = H
         ax.semilogy(freqs, np.abs(H), color="k")
-        ax.set_title(f"{label} ({'all tires in phase' if tires == 'all' else 'rear-left tire alone'})", fontsize=9)
+        ax.set_title(f"{label} ({'all tires in phase' if tires == 'all' else tires + ' alone'})", fontsize=9)
         ax.set_xlabel("frequency [Hz]")
         ax.set_ylabel(f"|H| [{unit}]")
         ax.grid(alpha=0.3, which="both")
         for f, m in fr.peaks(freqs, np.abs(H))[:3]:
             peak_rows.append(("structural", f"{out} ({tires})", f, m))
-    axes.flat[-1].axis("off")
-    fig.suptitle(f"Fig. 20. Frequency responses, MR {voltage:g} V (structural view: dampers as c0(V) x scaling)")
-    save(fig, tmp / "fig20_frequency_response.png")
-    _curve_csv(tmp / "fig20_frequency_response.csv", freqs, curves)
-    return peak_rows
+    stem, title = generic_figure(study_for(model), "frequency_response", "frequency_response", "Frequency responses")
+    fig.suptitle(f"{title}, MR {voltage:g} V (structural view: dampers as c0(V) x scaling)")
+    save(fig, tmp / f"{stem}.png")
+    _curve_csv(tmp / f"{stem}.csv", freqs, curves)
+    return peak_rows, stem
 
 
 def bode(params, freqs, voltage, tires, tmp: Path) -> None:
-    """Bode magnitude and phase of the structural and small-signal views (bounce, pitch, pilot 1)."""
+    """Bode magnitude and phase of the structural and small-signal views (the compare_outputs displacements)."""
     model = params.numeric()
-    w = ssr.tire_weights(model.inputs, tires)
+    w = ssr.tire_weights(model, tires)
     views = {"structural": fr.linear_system(model, fr.structural_damping(params, voltage)),
              "small-signal": fr.linear_system(model, small_signal=params, voltage=voltage)}
-    outputs = (("x", "bounce [m/m]"), ("theta", "pitch [rad/m]"), ("xp1", "pilot 1 [m/m]"))
-    fig, axes = plt.subplots(2, len(outputs), figsize=(14, 6.5), sharex=True)
+    outputs = [o for o in compare_outputs(model) if not o[0].endswith("_acc")]
+    fig, axes = plt.subplots(2, len(outputs), figsize=(4.7 * len(outputs), 6.5), sharex=True, squeeze=False)
     curves = {}
     for j, (out, label) in enumerate(outputs):
         for (name, sys), style in zip(views.items(), ("-", "--")):
@@ -83,15 +118,20 @@ def bode(params, freqs, voltage, tires, tmp: Path) -> None:
 
 def views_vs_stepped_sine(params, freqs, sine_freqs, voltage, amplitude, tires, tmp: Path, progress) -> tuple[list, dict]:
     model = params.numeric()
-    w = ssr.tire_weights(model.inputs, tires)
+    w = ssr.tire_weights(model, tires)
     st = fr.linear_system(model, fr.structural_damping(params, voltage))
     sm = fr.linear_system(model, small_signal=params, voltage=voltage)
     views = {"structural": (st, fr.response(st, freqs, w)), "small-signal": (sm, fr.response(sm, freqs, w))}
     hb, _ = fr.harmonic_balance_response(model, params, voltage, amplitude, sine_freqs, w)
     nl = ssr.run(params, sine_freqs, amplitude, voltage, tires, progress=progress)
     peak_rows, curves, settle_rows = [], {}, []
-    fig, axes = plt.subplots(2, 2, figsize=(12, 8))
-    for ax, (out, label) in zip(axes.flat, COMPARE_OUTPUTS):
+    outputs = compare_outputs(model)
+    cols = 2 if len(outputs) > 1 else 1
+    fig, axes = plt.subplots(int(np.ceil(len(outputs) / cols)), cols, figsize=(6 * cols, 4 * np.ceil(len(outputs) / cols)),
+                             squeeze=False)
+    for ax in axes.flat[len(outputs):]:
+        ax.axis("off")
+    for ax, (out, label) in zip(axes.flat, outputs):
         for (name, (sys, H)), style in zip(views.items(), ("-", "--")):
             h = H[sys.output_labels.index(out)]
             curves[f"{name}_{out}"] = h
@@ -116,22 +156,23 @@ def views_vs_stepped_sine(params, freqs, sine_freqs, voltage, amplitude, tires, 
     fig.suptitle(f"Linear views of the MR gear vs the nonlinear response, {voltage:g} V, {tires} tires")
     save(fig, tmp / "views_vs_stepped_sine.png")
     _curve_csv(tmp / "linear_views.csv", freqs, curves)
-    _curve_csv(tmp / "stepped_sine.csv", sine_freqs, {o: nl[o] for o, _ in COMPARE_OUTPUTS} |
-               {f"harmonic_balance_{o}": hb[model.coordinates.index(o)] for o, _ in COMPARE_OUTPUTS if o in model.coordinates})
+    _curve_csv(tmp / "stepped_sine.csv", sine_freqs, {o: nl[o] for o, _ in outputs} |
+               {f"harmonic_balance_{o}": hb[model.coordinates.index(o)] for o, _ in outputs if o in model.coordinates})
     return peak_rows, {"stepped_sine": nl, "views": views, "settling": settle_rows}
 
 
 def amplitude_study(params, sine_freqs, voltage, amplitudes, progress) -> list[tuple]:
-    """Where the nonlinear bounce response sits between the small-signal (0) and structural (1) views."""
+    """Where the nonlinear reference_output response sits between the small-signal (0) and structural (1) views."""
     model = params.numeric()
     w = np.ones(len(model.inputs))
     st = fr.linear_system(model, fr.structural_damping(params, voltage))
     sm = fr.linear_system(model, small_signal=params, voltage=voltage)
-    h_st = np.abs(fr.response(st, sine_freqs, w)[st.output_labels.index("x")])
-    h_sm = np.abs(fr.response(sm, sine_freqs, w)[sm.output_labels.index("x")])
+    ref = reference_output(model)
+    h_st = np.abs(fr.response(st, sine_freqs, w)[st.output_labels.index(ref)])
+    h_sm = np.abs(fr.response(sm, sine_freqs, w)[sm.output_labels.index(ref)])
     rows = []
     for amp in amplitudes:
-        nl = np.abs(ssr.run(params, sine_freqs, amp, voltage, "all", progress=progress)["x"])
+        nl = np.abs(ssr.run(params, sine_freqs, amp, voltage, "all", progress=progress)[ref])
         rel_sm = np.max(np.abs(nl / h_sm - 1))
         rel_st = np.max(np.abs(nl / h_st - 1))
         position = np.median((np.log(nl) - np.log(h_sm)) / (np.log(h_st) - np.log(h_sm)))
@@ -146,24 +187,25 @@ def voltage_sweep(params, freqs, sine_freqs, voltages, amplitude, tmp: Path, pro
     fig, axes = plt.subplots(1, 2, figsize=(13, 4.8))
     cmap = plt.get_cmap("viridis")
     curves = {}
+    ref = reference_output(model)
     for i, v in enumerate(voltages):
         color = cmap(i / max(1, len(voltages) - 1))
         sm = fr.linear_system(model, small_signal=params, voltage=v)
-        h = np.abs(fr.response(sm, freqs, w)[sm.output_labels.index("x")])
+        h = np.abs(fr.response(sm, freqs, w)[sm.output_labels.index(ref)])
         axes[0].loglog(freqs, h, color=color, label=f"{v:g} V")
-        nl = np.abs(ssr.run(params, sine_freqs, amplitude, v, "all", progress=progress)["x"])
+        nl = np.abs(ssr.run(params, sine_freqs, amplitude, v, "all", progress=progress)[ref])
         axes[1].loglog(sine_freqs, nl, "o-", color=color, ms=3, label=f"{v:g} V")
         curves[f"small_signal_{v:g}V"] = h
-        pk_lin = fr.peaks(freqs, h)[0]
+        pk_lin = (fr.peaks(freqs, h) or [(float(freqs[np.argmax(h)]), float(h.max()))])[0]
         pk_nl = fr.peaks(sine_freqs, nl)[0] if fr.peaks(sine_freqs, nl) else (float(sine_freqs[np.argmax(nl)]), float(nl.max()))
         rows.append((v, pk_lin[0], pk_lin[1], pk_nl[0], pk_nl[1]))
     for ax, title in zip(axes, ("small-signal (linearised at rest)", f"nonlinear stepped sine, X_g = {amplitude * 1e3:g} mm")):
         ax.set_xlabel("frequency [Hz]")
-        ax.set_ylabel("|x / x_g| bounce [m/m]")
+        ax.set_ylabel(f"|{ref} / x_g| {model.roles.label(ref)} [{model.roles.unit(ref)}/m]")
         ax.set_title(title)
         ax.grid(alpha=0.3, which="both")
         ax.legend(fontsize=8)
-    fig.suptitle("Voltage sweep: bounce response, all tires in phase")
+    fig.suptitle(f"Voltage sweep: {model.roles.label(ref)} response, all tires in phase")
     save(fig, tmp / "voltage_sweep.png")
     _curve_csv(tmp / "voltage_sweep_small_signal.csv", freqs, curves)
     write_csv(tmp / "voltage_sweep_peaks.csv",
@@ -180,7 +222,7 @@ def run(params: ModelParameters, out: Path, voltage: float = 0.0, amplitude: flo
     sine_freqs = np.logspace(np.log10(max(fmin, 0.3)), np.log10(fmax), sine_points)
     modes = modal.natural_frequencies(params.numeric())
     with atomic_output_dir(out) as tmp:
-        peaks_fig20 = fig20(params, freqs, voltage, tmp)
+        peaks_fig20, fig20_stem = fig20(params, freqs, voltage, tmp)
         bode(params, freqs, voltage, tires, tmp)
         peaks_views, extra = views_vs_stepped_sine(params, freqs, sine_freqs, voltage, amplitude, tires, tmp, progress)
         # the sweep and the amplitude study look at the low modes, where the peaks move
@@ -191,13 +233,13 @@ def run(params: ModelParameters, out: Path, voltage: float = 0.0, amplitude: flo
         write_csv(tmp / "peaks.csv", ["view", "output", "peak_hz", "peak_magnitude"], peak_rows)
         write_csv(tmp / "amplitude_study.csv", ["ground_amplitude_m", "max_rel_diff_to_small_signal",
                                                 "max_rel_diff_to_structural", "position_0_small_signal_1_structural",
-                                                "peak_bounce_m_per_m_0p5_to_5hz"], study)
+                                                "peak_reference_per_m_0p5_to_5hz"], study)
         md = [f"# Frequency response (MR {voltage:g} V)", "",
-              "![Fig. 20](fig20_frequency_response.png)", "",
-              "Fig. 20 uses the *structural* view (each damper a viscous c0(V) x gear scaling), the linear "
-              "M, C, K model the paper's figure implies; roll is excited by the rear-left tire alone (with all "
-              "tires in phase the symmetric aircraft does not roll).", "",
-              "Peaks of Fig. 20 beside the undamped modes (derived model):", "",
+              f"![frequency response]({fig20_stem}.png)", "",
+              "The frequency responses use the *structural* view (each damper a viscous c0(V) x gear scaling), the "
+              "linear M, C, K model the paper's Fig. 20 implies; a roll coordinate is excited by its left-track "
+              "tire alone (with all tires in phase a symmetric aircraft does not roll).", "",
+              "Peaks of the frequency responses beside the undamped modes (derived model):", "",
               markdown_table(["output", "peak [Hz]", "|H|"], [(o, f"{f:.3f}", f"{m:.3g}") for _, o, f, m in peaks_fig20]),
               markdown_table(["mode", "f [Hz]", "dominant"], [(i + 1, f"{h:.3f}", lab) for i, (h, lab) in enumerate(zip(modes.hz, modes.labels))]),
               "## Bode plots of the linear views", "", "![bode](bode.png)", "",
@@ -207,7 +249,7 @@ def run(params: ModelParameters, out: Path, voltage: float = 0.0, amplitude: flo
               "Settling of the stepped-sine fits (largest change of the phasor between the last two "
               "8 s windows): " + ", ".join(f"{o} {s:.1e}" for o, s in extra["settling"]) + ".", "",
               "## How the nonlinear response moves with amplitude", "",
-              "For each ground amplitude, the largest relative difference of the stepped-sine bounce response "
+              f"For each ground amplitude, the largest relative difference of the stepped-sine `{reference_output(params.numeric())}` response "
               "from each linear view, and where it sits between them (median over frequency of "
               "log(nonlinear/small-signal)/log(structural/small-signal): 0 = small-signal, 1 = structural).", "",
               markdown_table(["X_g [m]", "max rel. diff. to small-signal", "max rel. diff. to structural", "position", "peak |x/x_g| (0.5-5 Hz)"],

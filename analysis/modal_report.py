@@ -12,7 +12,7 @@ from sim.parameters import ModelParameters
 
 from . import modal
 from .output import atomic_output_dir, display_path, markdown_table, write_csv
-from .paper_data import PAPER_DIR, load_printed, real_matrix
+from .paper_data import PrintedModel, real_matrix, study_for
 from .plotting import plt, save
 
 
@@ -21,9 +21,8 @@ def derived_symbolic(model_name: str, key: str) -> sp.Matrix:
     return real_matrix(load_generated(model_name).SYMBOLIC[key])
 
 
-def paper_comparison_rows(params: ModelParameters, modes: modal.Modes):
+def paper_comparison_rows(params: ModelParameters, modes: modal.Modes, printed: PrintedModel):
     """(mode, published, printed-matrix, derived, label), each column sorted ascending."""
-    printed = load_printed(params.model)
     published = np.sort(printed.published_frequencies)
     printed_w = modal.printed_matrix_frequencies(printed, params.values)
     return [
@@ -38,7 +37,7 @@ def _fmt_complex(w: complex) -> str:
 
 def plot_mode_shapes(modes: modal.Modes, labels: tuple[str, ...], path: Path) -> None:
     n = len(modes.omega)
-    cols = 5
+    cols = min(5, n)
     rows = int(np.ceil(n / cols))
     fig, axes = plt.subplots(rows, cols, figsize=(3.2 * cols, 3.0 * rows), sharey=True, squeeze=False)
     for j, ax in enumerate(axes.flat):
@@ -80,8 +79,10 @@ def run(params: ModelParameters, out: Path, viscous: float | None = None) -> dic
               markdown_table(["pole [1/s]", "omega_n [rad/s]", "zeta [-]"],
                              [(_fmt_complex(p), f"{w:.4f}", f"{z:.4f}")
                               for p, w, z in zip(damped.poles, damped.omega, damped.zeta) if p.imag >= 0])]
-        if (PAPER_DIR / f"{params.model}.toml").is_file():
-            rows = paper_comparison_rows(params, modes)
+        study = study_for(model)
+        if study is not None:
+            printed = study.printed
+            rows = paper_comparison_rows(params, modes, printed)
             write_csv(tmp / "paper_comparison.csv",
                       ["mode", "published_rad_s", "printed_matrix_rad_s", "derived_rad_s", "dominant"], rows)
             md += ["## Paper comparison (SPEC §2.3-2.4)", "",
@@ -90,7 +91,6 @@ def run(params: ModelParameters, out: Path, viscous: float | None = None) -> dic
                    "Lagrange's equation on the energies.", "",
                    markdown_table(["mode", "published [rad/s]", "printed matrix [rad/s]", "derived [rad/s]", "derived mode"],
                                   [(m, f"{p:.4f}", _fmt_complex(pm), f"{d:.4f}", lab) for m, p, pm, d, lab in rows])]
-            printed = load_printed(params.model)
             diffs = modal.stiffness_differences(printed, derived_symbolic(params.model, "stiffness"), model.coordinates)
             diff_rows = [(f"K[{d.row + 1},{d.col + 1}]", model.coordinates[d.row], model.coordinates[d.col],
                           str(d.printed), str(sp.factor(d.derived)), d.equation) for d in diffs]

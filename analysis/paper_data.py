@@ -1,4 +1,11 @@
-"""The paper's printed values (analysis/paper/<model>.toml) as numbers and symbols."""
+"""The paper's study (analysis/paper/*.toml): printed values, figure numbering, and which model it fits.
+
+A study file names the model it belongs to and that model's coordinates, force
+elements and runway inputs.  :func:`study_for` returns the study only while a
+model matches all of them, so the published-frequency comparison, the claims
+table and the paper's figure numbers follow the model they were written for,
+and an edited copy of it gets the generic outputs instead.
+"""
 
 from __future__ import annotations
 
@@ -27,6 +34,21 @@ class PrintedModel:
         return np.diag([values[name] for name in self.mass_diagonal])
 
 
+@dataclass(frozen=True)
+class Study:
+    """One paper's study of one model: its printed matrices and its figure numbering."""
+
+    name: str
+    model: str
+    scenario: str  # the scenario its claims are about
+    printed: PrintedModel
+    figures: dict[str, tuple[str, str]]  # key -> (file stem, title)
+
+    def figure(self, key: str, stem: str, title: str) -> tuple[str, str]:
+        """The paper's (stem, title) for figure ``key``, or the generic ones given."""
+        return self.figures.get(key, (stem, title))
+
+
 def real_matrix(rows) -> sp.Matrix:
     """A matrix of SymPy expression strings, every symbol real (as the derivation's are)."""
     def real(text: str) -> sp.Expr:
@@ -35,12 +57,35 @@ def real_matrix(rows) -> sp.Matrix:
     return sp.Matrix([[real(cell) for cell in row] for row in rows])
 
 
-def load_printed(model: str = "aircraft10") -> PrintedModel:
-    raw = tomllib.loads((PAPER_DIR / f"{model}.toml").read_text())
-    stiffness = real_matrix(raw["printed_stiffness"])
-    return PrintedModel(
+def _load(path: Path) -> tuple[dict, Study]:
+    raw = tomllib.loads(path.read_text())
+    printed = PrintedModel(
         published_frequencies=np.array(raw["published_natural_frequencies_rad_s"]),
         mass_diagonal=raw["printed_mass_diagonal"],
-        stiffness=stiffness,
+        stiffness=real_matrix(raw["printed_stiffness"]),
         equation_of_row=raw["equation_of_row"],
     )
+    figures = {k: (v[0], v[1]) for k, v in raw.get("figures", {}).items()}
+    return raw, Study(path.stem, raw["model"], raw.get("scenario", ""), printed, figures)
+
+
+def study_for(model) -> Study | None:
+    """The study whose model ``model`` (a sim.model.NumericModel) is, structure included; else None."""
+    for path in sorted(PAPER_DIR.glob("*.toml")):
+        raw = tomllib.loads(path.read_text())
+        fits = (raw.get("model") == model.name and tuple(raw.get("coordinates", ())) == tuple(model.coordinates)
+                and tuple(raw.get("forces", ())) == tuple(model.forces)
+                and tuple(raw.get("inputs", ())) == tuple(model.inputs))
+        if fits:
+            return _load(path)[1]
+    return None
+
+
+def generic_figure(study: Study | None, key: str, stem: str, title: str) -> tuple[str, str]:
+    """(file stem, title) of a figure: the paper's numbering where a study applies, else the generic names."""
+    return study.figure(key, stem, title) if study is not None else (stem, title)
+
+
+def load_printed(study: str = "aircraft10") -> PrintedModel:
+    """The printed matrices of study file ``analysis/paper/<study>.toml``."""
+    return _load(PAPER_DIR / f"{study}.toml")[1].printed

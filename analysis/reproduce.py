@@ -6,33 +6,40 @@ import time
 from pathlib import Path
 
 
+PAPER_MODEL = "aircraft10"  # the paper's study: reproduce runs on the paper's model
+
+
 def run(out: Path, quick: bool = False) -> None:
     from derive.codegen import generate
     from derive.description import shipped_models
-    from sim.controllers import FuzzyController, Passive, PIDHeaviside
+    from sim.atomic import note_run
+    from sim.controllers.factory import build
+    from sim.gains import load_gains
     from sim.parameters import load_parameters
     from sim.pso import PSOSettings
     from sim.road import load_scenario
 
-    from . import bench, compare, freq_report, hysteresis, modal_report, report, tune
+    from . import bench, compare, freq_report, hysteresis, modal_report, report, sweep, tune
 
     out = Path(out)
-    params = load_parameters()
-    scenario = load_scenario(None, params.values, 3)
+    for name in shipped_models():  # writes only what is stale, before anything loads a generated module
+        generate(name)
+    params = load_parameters(None, PAPER_MODEL)
+    note_run(**params.provenance())
+    model = params.numeric()
+    scenario = load_scenario(None, model)
+    gains = load_gains(None, model)
+    controllers = [build(name, model, gains) for name in ("passive", "pid", "fuzzy")]
     steps = [
-        ("derive", lambda: [generate(m) for m in shipped_models()]),  # writes only what is stale
         ("modal", lambda: modal_report.run(params, out / "modal")),
         ("hysteresis", lambda: hysteresis.run(params.damper, out / "hysteresis")),
-        ("compare", lambda: compare.run(params, scenario, [Passive(), PIDHeaviside(), FuzzyController()], out / "compare")),
-        ("tune", lambda: tune.run(params, scenario, PSOSettings(particles=30, iterations=10 if quick else 50), out / "tune")),
+        ("compare", lambda: compare.run(params, scenario, controllers, out / "compare")),
+        ("tune", lambda: tune.run(params, scenario, PSOSettings(particles=30, iterations=10 if quick else 50),
+                                  out / "tune", gains)),
         ("freq", lambda: freq_report.run(params, out / "freq", sine_points=12 if quick else 28)),
+        ("sweep", lambda: sweep.run_default(out / "sweep", params, quick=quick)),
+        ("bench", lambda: bench.run(params, out / "bench", repeats=10, skip_reference=quick, tune=not quick)),
     ]
-    try:
-        from . import sweep
-        steps.append(("sweep", lambda: sweep.run_default(out / "sweep", quick=quick)))
-    except ImportError:
-        pass
-    steps.append(("bench", lambda: bench.run(out / "bench", repeats=10, skip_reference=quick, tune=not quick)))
     for name, step in steps:
         t0 = time.perf_counter()
         print(f"[reproduce] {name} ...", flush=True)

@@ -15,6 +15,7 @@ import numpy as np
 from tqdm.auto import tqdm
 
 from sim.controllers import ConstantVoltage
+from sim.errors import MrgearError
 from sim.parameters import ModelParameters
 from sim.road import Runway, Scenario, Sine, TireProfile
 from sim.simulate import simulate_batch
@@ -36,15 +37,16 @@ class SteppedSine:
         return self.response[self.names.index(name)]
 
 
-def tire_weights(model_inputs: tuple[str, ...], tires: str) -> np.ndarray:
-    """'all' -> every tire in phase; an input name or gear name -> that tire alone."""
+def tire_weights(model, tires: str) -> np.ndarray:
+    """'all' -> every tire in phase; a runway input, or a force element (the input under its gear) -> that tire alone."""
     if tires == "all":
-        return np.ones(len(model_inputs))
-    gear_to_input = {"front": "xg1", "rear_left": "xg2", "rear_right": "xg3"}
-    key = gear_to_input.get(tires, tires)
-    if key not in model_inputs:
-        raise ValueError(f"unknown tire selection '{tires}' (all, front, rear_left, rear_right)")
-    return np.array([1.0 if i == key else 0.0 for i in model_inputs])
+        return np.ones(len(model.inputs))
+    under = {f: i for f, i in zip(model.forces, model.force_inputs) if i is not None}
+    key = under.get(tires, tires)
+    if key not in model.inputs:
+        choices = ["all", *under, *model.inputs]
+        raise MrgearError(f"unknown tire selection '{tires}' for model '{model.name}' (one of: {', '.join(choices)})")
+    return np.array([1.0 if i == key else 0.0 for i in model.inputs])
 
 
 def fit_phasors(t: np.ndarray, data: np.ndarray, freq_hz: float, window_s: float, back: int = 0) -> np.ndarray:
@@ -65,7 +67,7 @@ def fit_phasors(t: np.ndarray, data: np.ndarray, freq_hz: float, window_s: float
 def run(params: ModelParameters, freqs_hz, amplitude: float = 0.005, voltage: float = 0.0, tires: str = "all",
         duration: float = 60.0, window_s: float = 8.0, chunk: int = 16, progress: bool = True) -> SteppedSine:
     model = params.numeric()
-    weights = tire_weights(model.inputs, tires)
+    weights = tire_weights(model, tires)
     freqs_hz = np.asarray(freqs_hz, float)
     scenarios = [
         Scenario(f"sine {f:.3g} Hz", Runway(tuple(TireProfile((Sine(amplitude * w_i, f, 0.0),) if w_i else ())

@@ -22,16 +22,30 @@ import numpy as np
 from tqdm.auto import tqdm
 
 from sim.parameters import ModelParameters, load_parameters
-from sim.road import Roughness, Scenario, SpatialRunway, aircraft_tires
+from sim.road import Roughness, Scenario, SpatialRunway, TireLayout
 from sim.simulate import DEFAULT_RECORD_RATE, simulate_batch
 
 from .comfort import WK, comfort
 from .output import atomic_output_dir, markdown_table, write_csv
 from .plotting import plt, save, style_for
 
-COMFORT_SIGNALS = ("xp1", "xp2", "xk1", "xk2")
-RMS_SIGNALS = ("x_acc", "theta_acc", "beta_acc")
 CHUNK = 12
+
+
+@dataclass(frozen=True)
+class SweepSetup:
+    """What every chunk needs to rebuild its runs, in this process or on a Dask worker (picklable)."""
+
+    model: str
+    params_path: str
+    gains_path: str | None
+    duration: float
+    generated_dir: str | None = None  # MRGEAR_GENERATED_DIR of the submitting process
+
+
+def rms_signals(model) -> list[str]:
+    """Accelerations whose RMS the sweep reports: the body's (else every shown coordinate's)."""
+    return [f"{c}_acc" for c in (model.roles.body or model.roles.shown)]
 
 
 @dataclass(frozen=True)
@@ -56,9 +70,10 @@ def make_cases(controllers, speeds, classes, seeds: int, variations=("",)) -> li
     return [SweepCase(c, float(v), k, s, var) for c, v, k, s, var in product(controllers, speeds, classes, range(seeds), variations)]
 
 
-def scenario_for(case: SweepCase, params: ModelParameters, duration: float) -> Scenario:
-    offsets, tracks = aircraft_tires(params.values)
-    runway = SpatialRunway(offsets, tracks, case.speed, roughness=Roughness(case.runway_class, case.seed))
+def scenario_for(case: SweepCase, model, duration: float) -> Scenario:
+    layout = TireLayout.of(model)
+    runway = SpatialRunway(layout.offsets, layout.spatial_tracks("left"), case.speed,
+                           roughness=Roughness(case.runway_class, case.seed))
     return Scenario(f"ISO 8608 {case.runway_class} #{case.seed} at {case.speed:g} m/s", runway, duration, case.speed)
 
 
@@ -69,25 +84,31 @@ def varied(params: ModelParameters, variation: str) -> ModelParameters:
     return params.with_values(**{name: params.values[name] * float(factor)})
 
 
-def run_chunk(cases: list[SweepCase], params_path: str | None, duration: float) -> list[dict]:
+def run_chunk(cases: list[SweepCase], setup: SweepSetup) -> list[dict]:
     """Metrics of cases that share one controller (runs in this process or on a Dask worker)."""
-    from .cli_sim import controller_from_name
+    import os
 
-    params = load_parameters(params_path)
-    law = controller_from_name(cases[0].controller)
-    scenarios = [scenario_for(c, params, duration) for c in cases]
+    from sim.controllers.factory import build
+    from sim.gains import load_gains
+
+    if setup.generated_dir:
+        os.environ.setdefault("MRGEAR_GENERATED_DIR", setup.generated_dir)
+    params = load_parameters(setup.params_path, setup.model)
+    model = params.numeric()
+    law = build(cases[0].controller, model, load_gains(setup.gains_path, model))
+    scenarios = [scenario_for(c, model, setup.duration) for c in cases]
     sets = [varied(params, c.variation) for c in cases]
     batch = simulate_batch(sets, scenarios, law, record=True, road_index=np.arange(len(cases)))
     fs = DEFAULT_RECORD_RATE
     rows = []
     for b, case in enumerate(cases):
         row = asdict(case)
-        for sig in RMS_SIGNALS:
+        for sig in rms_signals(model):
             row[f"{sig}_rms"] = float(batch.rms[b, batch.column(sig)])
-        for sig in COMFORT_SIGNALS:
+        for sig in model.roles.comfort:
             acc = batch.data[b, :, batch.column(f"{sig}_acc")]
             row |= comfort(acc, fs, WK).as_dict(f"{sig}_wk_")
-        row["force_peak_N"] = float(max(batch.peak[b, batch.column(f"force_{g}")] for g in ("front", "rear_left", "rear_right")))
+        row["force_peak_N"] = float(max(batch.peak[b, batch.column(f"force_{g}")] for g in model.forces))
         rows.append(row)
     return rows
 
@@ -99,7 +120,7 @@ def _chunks(cases: list[SweepCase]) -> list[list[SweepCase]]:
     return [group[i:i + CHUNK] for group in by_law.values() for i in range(0, len(group), CHUNK)]
 
 
-def execute(cases, params_path, duration, scheduler: str | None = None, ledger: Path | None = None,
+def execute(cases, setup: SweepSetup, scheduler: str | None = None, ledger: Path | None = None,
             progress: bool = True) -> list[dict]:
     """Run every case not yet in the ledger; return all rows in case order."""
     done: dict[str, dict] = {}
@@ -122,38 +143,38 @@ def execute(cases, params_path, duration, scheduler: str | None = None, ledger: 
 
     if scheduler is None:
         for chunk in chunks:
-            record(run_chunk(chunk, params_path, duration))
+            record(run_chunk(chunk, setup))
     else:
         from dask.distributed import Client, as_completed
 
         with Client(scheduler) as client:
-            futures = [client.submit(run_chunk, chunk, params_path, duration, pure=False) for chunk in chunks]
+            futures = [client.submit(run_chunk, chunk, setup, pure=False) for chunk in chunks]
             for future in as_completed(futures):
                 record(future.result())
     bar.close()
     return [done[c.key] for c in cases]
 
 
-def _config_hash(cases, params_path, duration) -> str:
-    text = json.dumps([[c.key for c in cases], str(params_path), duration])
+def _config_hash(cases, setup: SweepSetup) -> str:
+    text = json.dumps([[c.key for c in cases], asdict(setup)])
     return hashlib.sha256(text.encode()).hexdigest()[:12]
 
 
-def summarise(rows: list[dict]) -> list[tuple]:
-    """controller, class, speed, variation: mean, min, max of pilot 1's Wk-weighted RMS over realisations."""
+def summarise(rows: list[dict], comfort_signal: str, reference_acc: str) -> list[tuple]:
+    """controller, class, speed, variation: mean, min, max of the Wk-weighted RMS of ``comfort_signal``."""
     groups: dict[tuple, list[dict]] = {}
     for r in rows:
         groups.setdefault((r["controller"], r["runway_class"], r["speed"], r["variation"]), []).append(r)
     out = []
     for (law, cls, speed, var), rs in sorted(groups.items(), key=lambda kv: (kv[0][1], kv[0][0], kv[0][2], kv[0][3])):
-        w = np.array([r["xp1_wk_weighted_rms"] for r in rs])
-        vdv = np.array([r["xp1_wk_vdv"] for r in rs])
-        bounce = np.array([r["x_acc_rms"] for r in rs])
+        w = np.array([r[f"{comfort_signal}_wk_weighted_rms"] for r in rs])
+        vdv = np.array([r[f"{comfort_signal}_wk_vdv"] for r in rs])
+        bounce = np.array([r[f"{reference_acc}_rms"] for r in rs])
         out.append((law, cls, speed, var, len(rs), w.mean(), w.min(), w.max(), vdv.mean(), bounce.mean()))
     return out
 
 
-def plot(summary, path: Path) -> None:
+def plot(summary, label: str, path: Path) -> None:
     classes = sorted({s[1] for s in summary})
     laws = list(dict.fromkeys(s[0] for s in summary))
     fig, axes = plt.subplots(1, len(classes), figsize=(5 * len(classes), 4), squeeze=False, sharey=False)
@@ -168,42 +189,54 @@ def plot(summary, path: Path) -> None:
             ax.fill_between(v, lo, hi, color=st["color"], alpha=0.15)
         ax.set_title(f"ISO 8608 class {cls}")
         ax.set_xlabel("taxi speed [m/s]")
-        ax.set_ylabel("pilot 1 Wk-weighted RMS [m/s$^2$]")
+        ax.set_ylabel(f"{label} Wk-weighted RMS [m/s$^2$]")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
     fig.suptitle("Ride comfort vs taxi speed (line: mean, band: min-max over runway realisations)")
     save(fig, path)
 
 
-def run(out: Path, controllers, speeds, classes, seeds: int, variations=("",), duration: float = 8.0,
-        params_path: str | None = None, scheduler: str | None = None, progress: bool = True) -> list[dict]:
+def run(out: Path, params: ModelParameters, controllers, speeds, classes, seeds: int, variations=("",),
+        duration: float = 8.0, gains_path: str | None = None, scheduler: str | None = None,
+        progress: bool = True) -> list[dict]:
+    import os
+
     out = Path(out)
+    model = params.numeric()
+    if not model.roles.comfort:
+        from sim.errors import MrgearError
+        raise MrgearError(f"model '{model.name}' has no coordinate to rate for comfort (role occupant, seat or heave)")
+    comfort_signal, reference_acc = model.roles.comfort[0], rms_signals(model)[0]
+    setup = SweepSetup(model.name, params.source, None if gains_path is None else str(gains_path), duration,
+                       os.environ.get("MRGEAR_GENERATED_DIR"))
     cases = make_cases(controllers, speeds, classes, seeds, variations)
     out.parent.mkdir(parents=True, exist_ok=True)
-    ledger = out.parent / f".{out.name}.ledger-{_config_hash(cases, params_path, duration)}.jsonl"
-    rows = execute(cases, params_path, duration, scheduler, ledger, progress)
-    summary = summarise(rows)
+    ledger = out.parent / f".{out.name}.ledger-{_config_hash(cases, setup)}.jsonl"
+    rows = execute(cases, setup, scheduler, ledger, progress)
+    summary = summarise(rows, comfort_signal, reference_acc)
     with atomic_output_dir(out) as tmp:
         keys = list(rows[0])
         write_csv(tmp / "runs.csv", keys, [[r[k] for k in keys] for r in rows])
-        header = ["controller", "runway_class", "speed_m_s", "variation", "realisations", "pilot1_wk_rms_mean",
-                  "pilot1_wk_rms_min", "pilot1_wk_rms_max", "pilot1_vdv_mean", "bounce_acc_rms_mean"]
+        c = comfort_signal
+        header = ["controller", "runway_class", "speed_m_s", "variation", "realisations", f"{c}_wk_rms_mean",
+                  f"{c}_wk_rms_min", f"{c}_wk_rms_max", f"{c}_vdv_mean", f"{reference_acc}_rms_mean"]
         write_csv(tmp / "summary.csv", header, summary)
-        plot(summary, tmp / "comfort_vs_speed.png")
+        plot(summary, model.roles.label(c), tmp / "comfort_vs_speed.png")
         (tmp / "sweep.md").write_text(
             "# Ride comfort over runway roughness and taxi speed\n\n"
             f"{len(rows)} runs of {duration:g} s: controllers {', '.join(controllers)}; speeds {', '.join(f'{v:g}' for v in speeds)} m/s; "
-            f"ISO 8608 classes {', '.join(classes)}; {seeds} realisations each. Pilot 1's vertical acceleration weighted by "
-            "ISO 2631-1 Wk (RMS in m/s^2, VDV in m/s^1.75).\n\n![comfort](comfort_vs_speed.png)\n\n"
+            f"ISO 8608 classes {', '.join(classes)}; {seeds} realisations each. The vertical acceleration of "
+            f"`{c}` ({model.roles.label(c)}) weighted by ISO 2631-1 Wk (RMS in m/s^2, VDV in m/s^1.75).\n\n"
+            "![comfort](comfort_vs_speed.png)\n\n"
             + markdown_table(["controller", "class", "speed [m/s]", "variation", "runs", "Wk RMS mean", "min", "max",
-                              "VDV mean", "bounce acc. RMS"],
+                              "VDV mean", f"{reference_acc} RMS"],
                              [(a, b, f"{c:g}", d or "-", e, f"{f:.3f}", f"{g:.3f}", f"{h:.3f}", f"{i:.3f}", f"{j:.3f}")
                               for a, b, c, d, e, f, g, h, i, j in summary]))
     ledger.unlink(missing_ok=True)
     return rows
 
 
-def run_default(out: Path, quick: bool = False) -> list[dict]:
-    """The small sweep of `make sweep` / `mrgear reproduce`."""
-    return run(out, ["passive", "pid", "fuzzy", "skyhook", "hybrid"], [5.0, 10.0, 20.0], ["A", "B", "C"],
+def run_default(out: Path, params: ModelParameters, quick: bool = False) -> list[dict]:
+    """The small sweep of `mrgear reproduce`."""
+    return run(out, params, ["passive", "pid", "fuzzy", "skyhook", "hybrid"], [5.0, 10.0, 20.0], ["A", "B", "C"],
                1 if quick else 2)

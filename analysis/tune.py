@@ -1,43 +1,77 @@
-"""`mrgear tune`: PSO tuning of the nine PID gains, with a DE baseline."""
+"""`mrgear tune`: PSO tuning of a law's gains (PID: Kp, Ki, Kd per force element), with a DE baseline.
+
+Writes ``gains.toml`` in the gains-file format (sim.gains), so the tuned law
+runs again with ``--gains results/tune/gains.toml``.
+"""
 
 from __future__ import annotations
 
-import json
 import time
 from pathlib import Path
 
 import numpy as np
 
-from sim.controllers.pid import TABLE2_GAINS
+from sim.controllers import PIDHeaviside
+from sim.controllers.factory import build
+from sim.gains import Gains, LawGains, render_gains
 from sim.parameters import ModelParameters
 from sim.pso import PSOSettings
 from sim.road import Scenario
-from sim.tuning import FITNESS_SIGNALS, GAIN_LOWER, GAIN_NAMES, GAIN_UPPER, tune_pid
+from sim.tuning import fitness_signals, pid_box, tune_law, tune_pid
 
 from .output import atomic_output_dir, markdown_table, write_csv, write_json
 from .plotting import plt, save
 
 
-def run(params: ModelParameters, scenario: Scenario, settings: PSOSettings, out: Path,
+def _nan_to_none(value: float):
+    return None if value is None or not np.isfinite(value) else float(value)
+
+
+def pid_template(model, gains: Gains) -> PIDHeaviside:
+    """The model's PID law from its gains file (reference gains, Vmax, filter), or a generic one (5 V, no gains)."""
+    return build("pid", model, gains) if gains.get("pid") is not None else PIDHeaviside()
+
+
+def pid_gains(template: PIDHeaviside, forces, vector) -> LawGains:
+    nf = len(forces)
+    rows = np.reshape(vector, (nf, 3))
+    vmax = np.broadcast_to(np.asarray(template.vmax, float), (nf,))
+    per_force = {f: {"Kp": float(r[0]), "Ki": float(r[1]), "Kd": float(r[2]), "vmax": float(v)}
+                 for f, r, v in zip(forces, rows, vmax)}
+    return LawGains("pid", per_force, {"derivative_tau": template.derivative_tau})
+
+
+def run(params: ModelParameters, scenario: Scenario, settings: PSOSettings, out: Path, gains: Gains,
         with_de: bool = True, progress: bool = True) -> dict:
+    model = params.numeric()
+    template = pid_template(model, gains)
     t0 = time.perf_counter()
-    result = tune_pid(params, scenario, settings, progress=progress, with_de=with_de)
+    result = tune_pid(params, scenario, settings, progress=progress, with_de=with_de, template=template)
     elapsed = time.perf_counter() - t0
-    table2 = np.array(TABLE2_GAINS).ravel()
+    lower, upper, names = pid_box(model.forces)
+    reference = np.ravel(template.gains) if len(template.gains) else np.full(len(names), np.nan)
     summary = {
+        "model": model.name, "scenario": scenario.name,
         "particles": settings.particles, "iterations": settings.iterations, "seed": settings.seed,
         "w": settings.w, "c1": settings.c1, "c2": settings.c2,
-        "fitness_signals": list(FITNESS_SIGNALS),
-        "pso_best_fitness": result.pso.best_f, "pso_best_gains": dict(zip(GAIN_NAMES, result.pso.best_x.tolist())),
+        "fitness_signals": fitness_signals(model),
+        "pso_best_fitness": result.pso.best_f, "pso_best_gains": dict(zip(names, result.pso.best_x.tolist())),
         "pso_evaluations": result.pso.evaluations,
-        "table2_fitness": result.table2_f, "passive_fitness": 1.0,
-        "de_best_fitness": result.de_f, "de_best_gains": dict(zip(GAIN_NAMES, result.de_x.tolist())),
+        "reference_gains_source": gains.source, "reference_fitness": _nan_to_none(result.reference_f),
+        "passive_fitness": 1.0,
+        "de_best_fitness": _nan_to_none(result.de_f),
+        "de_best_gains": dict(zip(names, [_nan_to_none(v) for v in result.de_x])),
         "de_evaluations": result.de_evaluations, "elapsed_s": elapsed,
     }
     with atomic_output_dir(out) as tmp:
         write_json(tmp / "tune.json", summary)
-        write_csv(tmp / "best_gains.csv", ["gain", "pso", "de", "table2", "lower", "upper"],
-                  zip(GAIN_NAMES, result.pso.best_x, result.de_x, table2, GAIN_LOWER, GAIN_UPPER))
+        (tmp / "gains.toml").write_text(render_gains(
+            pid_gains(template, model.forces, result.pso.best_x), model.forces,
+            f"PID gains of model '{model.name}' tuned by `mrgear tune` (PSO {settings.particles} x "
+            f"{settings.iterations}, seed {settings.seed}) on scenario '{scenario.name}': J = {result.pso.best_f:.4f}.\n"
+            "Use with --gains FILE."))
+        write_csv(tmp / "best_gains.csv", ["gain", "pso", "de", "reference", "lower", "upper"],
+                  zip(names, result.pso.best_x, result.de_x, reference, lower, upper))
         it = np.arange(len(result.pso.history))
         evals = (it + 1) * settings.particles
         de_evals = (np.arange(len(result.de_history)) + 2) * (result.de_evaluations / max(1, len(result.de_history) + 1))
@@ -48,55 +82,62 @@ def run(params: ModelParameters, scenario: Scenario, settings: PSOSettings, out:
         ax.plot(evals, result.pso.history, label=f"PSO ({settings.particles} particles)")
         if len(result.de_history):
             ax.plot(de_evals, result.de_history, "--", label="differential evolution (same budget)")
-        ax.axhline(result.table2_f, color="tab:red", ls=":", label=f"Table 2 gains (J = {result.table2_f:.3f})")
+        if np.isfinite(result.reference_f):
+            ax.axhline(result.reference_f, color="tab:red", ls=":", label=f"gains file (J = {result.reference_f:.3f})")
         ax.axhline(1.0, color="k", lw=0.8, label="passive (J = 1)")
         ax.set_xlabel("fitness evaluations (simulations) [-]")
         ax.set_ylabel("fitness J [-] (mean RMS ratio to passive)")
         ax.grid(alpha=0.3)
         ax.legend()
-        ax.set_title("PID gain tuning on the default scenario")
+        ax.set_title(f"PID gain tuning of {model.name} on {scenario.name}")
         save(fig, tmp / "convergence.png")
-        rows = [(n, f"{p:.4g}", f"{d:.4g}", f"{t:.4g}") for n, p, d, t in zip(GAIN_NAMES, result.pso.best_x, result.de_x, table2)]
+        fmt = lambda v: f"{v:.4g}" if np.isfinite(v) else "-"  # noqa: E731
+        rows = [(n, fmt(p), fmt(d), fmt(t)) for n, p, d, t in zip(names, result.pso.best_x, result.de_x, reference)]
         (tmp / "tune.md").write_text(
             "# PID tuning by PSO (eqs 21-22)\n\n"
-            f"Fitness J = mean of RMS({', '.join(FITNESS_SIGNALS)}) / RMS(passive); J = 1 is passive. "
-            f"{settings.particles} particles x {settings.iterations} iterations, seed {settings.seed}, "
-            f"w = {settings.w}, c1 = {settings.c1}, c2 = {settings.c2}; {elapsed:.1f} s in all.\n\n"
+            f"Model `{model.name}`. Fitness J = mean of RMS({', '.join(fitness_signals(model))}) / RMS(passive); "
+            f"J = 1 is passive. {settings.particles} particles x {settings.iterations} iterations, seed {settings.seed}, "
+            f"w = {settings.w}, c1 = {settings.c1}, c2 = {settings.c2}; {elapsed:.1f} s in all. The reference gains "
+            f"are those of `{gains.source}` (Table 2 of the paper for aircraft10).\n\n"
             + markdown_table(["", "J", "evaluations"], [
-                ("Table 2 gains (paper)", f"{result.table2_f:.4f}", "-"),
+                ("reference gains (gains file)", fmt(result.reference_f), "-"),
                 ("PSO (ours)", f"{result.pso.best_f:.4f}", result.pso.evaluations),
-                ("differential evolution", f"{result.de_f:.4f}", result.de_evaluations)])
-            + "\n" + markdown_table(["gain", "PSO", "DE", "Table 2"], rows)
-            + "\n![convergence](convergence.png)\n")
+                ("differential evolution", fmt(result.de_f), result.de_evaluations)])
+            + "\n" + markdown_table(["gain", "PSO", "DE", "reference"], rows)
+            + "\n![convergence](convergence.png)\n\n`gains.toml` holds the PSO gains for `--gains`.\n")
     return summary
 
 
-def run_law(params: ModelParameters, scenario: Scenario, law_name: str, settings: PSOSettings, out: Path,
-            progress: bool = True) -> dict:
-    """PSO of a semi-active law's gains (sim.controllers.semi_active) with the same fitness."""
-    from sim.controllers.semi_active import by_name
-    from sim.tuning import tune_law
+def _law_gains(template, forces, best) -> LawGains:
+    """The gains-file section of a tuned semi-active law."""
+    law = template.from_vector(best)
+    if template.name == "lqr":
+        return LawGains("lqr", {f: {"vmax": v} for f, v in zip(forces, np.broadcast_to(law.vmax, len(forces)))},
+                        {"force_weight": law.force_weight}, {"output_scales": dict(law.outputs)})
+    vmax = np.broadcast_to(np.asarray(law.vmax, float), (len(forces),))
+    gain = np.broadcast_to(np.asarray(law.gain, float), (len(forces),))
+    per_force = {f: {"gain": float(g), "vmax": float(v)} for f, g, v in zip(forces, gain, vmax)}
+    return LawGains(template.name, per_force, {"alpha": law.alpha} if template.name == "hybrid" else {})
 
-    template = by_name(law_name)
-    if template is None or not hasattr(template, "bounds"):
-        from sim.errors import MrgearError
-        raise MrgearError(f"law '{law_name}' has no tunable gains (pid, skyhook-continuous, hybrid, lqr)")
+
+def run_law(params: ModelParameters, scenario: Scenario, law_name: str, settings: PSOSettings, out: Path,
+            gains: Gains, progress: bool = True) -> dict:
+    """PSO of a semi-active law's gains (sim.controllers.semi_active) with the same fitness."""
+    model = params.numeric()
+    template = build(law_name, model, gains)
     t0 = time.perf_counter()
     res = tune_law(params, scenario, template, settings, progress=progress)
     elapsed = time.perf_counter() - t0
-    lower, upper = template.bounds()
-    names = [f"x{i}" for i in range(len(lower))]
-    if law_name == "hybrid":
-        names = ["alpha", "gain1", "gain2", "gain3"]
-    elif law_name == "lqr":
-        from sim.controllers.semi_active import LQR_OUTPUTS
-        names = [f"log10_scale_{o}" for o in LQR_OUTPUTS] + ["log10_force_weight"]
-    elif law_name == "skyhook-continuous":
-        names = ["gain1", "gain2", "gain3"]
-    summary = {"law": law_name, "best_fitness": res.best_f, "best": dict(zip(names, res.best_x.tolist())),
+    lower, upper = template.bounds(len(model.forces))
+    names = template.vector_names(model.forces)
+    summary = {"model": model.name, "law": law_name, "best_fitness": res.best_f, "best": dict(zip(names, res.best_x.tolist())),
                "evaluations": res.evaluations, "elapsed_s": elapsed, "seed": settings.seed}
     with atomic_output_dir(out) as tmp:
         write_json(tmp / "tune.json", summary)
+        (tmp / "gains.toml").write_text(render_gains(
+            _law_gains(template, model.forces, res.best_x), model.forces,
+            f"{law_name} gains of model '{model.name}' tuned by `mrgear tune --law {law_name}` on scenario "
+            f"'{scenario.name}': J = {res.best_f:.4f}.\nUse with --gains FILE."))
         write_csv(tmp / "best_gains.csv", ["gain", "value", "lower", "upper"], zip(names, res.best_x, lower, upper))
         write_csv(tmp / "convergence.csv", ["iteration", "best_fitness"], enumerate(res.history))
         fig, ax = plt.subplots(figsize=(7, 4))
@@ -104,7 +145,7 @@ def run_law(params: ModelParameters, scenario: Scenario, law_name: str, settings
         ax.axhline(1.0, color="k", lw=0.8, label="passive (J = 1)")
         ax.set_xlabel("iteration [-]")
         ax.set_ylabel("fitness J [-]")
-        ax.set_title(f"PSO tuning of {law_name}")
+        ax.set_title(f"PSO tuning of {law_name} ({model.name})")
         ax.grid(alpha=0.3)
         ax.legend()
         save(fig, tmp / "convergence.png")

@@ -25,8 +25,9 @@ import sympy as sp
 from .description import ModelDescription, load_model, shipped_models
 from .lagrange import DerivedModel, derive
 
-GENERATED_DIR = Path(__file__).resolve().parent.parent / "generated"
-_GENERATOR_FILES = ("description.py", "lagrange.py", "codegen.py")
+import generated
+
+_GENERATOR_FILES = ("description.py", "expressions.py", "lagrange.py", "codegen.py")
 
 #: (function name, DerivedModel attribute, docstring) of every emitted matrix.
 MATRICES = (
@@ -39,6 +40,7 @@ MATRICES = (
     ("point_displacement_matrix", "point_displacement", "P (points x n): point displacements = P q."),
     ("stroke_matrix", "stroke", "S (forces x n): strokes s = S q (extension positive, SPEC §3)."),
     ("top_point_matrix", "top_point", "A (forces x n): displacement of each force element's top point = A q."),
+    ("input_position_matrix", "input_position", "x (inputs x 1): longitudinal position of each runway input, m forward."),
 )
 
 
@@ -75,7 +77,7 @@ def render_module(model: DerivedModel) -> str:
         "",
         "GENERATED FILE - DO NOT EDIT.  Regenerate with `make derive` (`mrgear derive`).",
         f"Generator:   mrgear derive/codegen.py",
-        f"Source:      derive/models/{desc.source.name}",
+        f"Source:      {desc.source.name}",
         f"Source hash: {source_hash(desc)}",
         f"SymPy:       {sp.__version__}",
         '"""',
@@ -90,11 +92,15 @@ def render_module(model: DerivedModel) -> str:
         f"COORDINATES = {tuple(c.name for c in desc.coordinates)!r}",
         f"COORDINATE_LABELS = {tuple(c.label for c in desc.coordinates)!r}",
         f"COORDINATE_UNITS = {tuple(c.unit for c in desc.coordinates)!r}",
+        f"COORDINATE_ROLES = {tuple(c.role for c in desc.coordinates)!r}",
         f"INPUTS = {tuple(i.name for i in desc.inputs)!r}",
         f"INPUT_LABELS = {tuple(i.label for i in desc.inputs)!r}",
+        f"INPUT_TRACKS = {tuple(i.track for i in desc.inputs)!r}",
         f"POINTS = {tuple(p.name for p in desc.points)!r}",
         f"FORCES = {tuple(f.name for f in desc.forces)!r}",
         f"FORCE_LABELS = {tuple(f.label for f in desc.forces)!r}",
+        f"FORCE_GEARS = {tuple(f.gear for f in desc.forces)!r}",
+        f"FORCE_INPUTS = {tuple(f.input for f in desc.forces)!r}",
         "#: (name, group, kind, unit) of every parameter, sorted by name.",
         "PARAMETERS = (",
         *[f"    {(p.name, p.group, p.kind, p.unit)!r}," for p in parameters],
@@ -140,7 +146,7 @@ def render_equations(model: DerivedModel) -> str:
         f"Source hash `{source_hash(desc)}`, SymPy {sp.__version__}.",
         "",
         "Derived by Lagrange's equation (paper eq. 9) from the energies of",
-        f"`derive/models/{desc.source.name}`; generalized forces of the force elements by virtual work.",
+        f"`{desc.source.name}`; generalized forces of the force elements by virtual work.",
         "",
     ]
     for c, eq in zip(desc.coordinates, model.equations):
@@ -170,14 +176,31 @@ class GeneratedFiles:
     equations: Path
 
 
-def generated_paths(name: str, out_dir: Path = GENERATED_DIR) -> GeneratedFiles:
+def generated_paths(name: str, out_dir: Path | None = None) -> GeneratedFiles:
+    out_dir = generated.output_directory() if out_dir is None else Path(out_dir)
     return GeneratedFiles(out_dir / f"{name}.py", out_dir / f"{name}_equations.md")
 
 
-def generate(name: str, out_dir: Path = GENERATED_DIR) -> list[Path]:
-    """Derive model ``name`` and write its generated files; return those rewritten."""
-    model = derive(load_model(name))
-    paths = generated_paths(name, out_dir)
+def is_fresh(desc: ModelDescription, out_dir: Path | None = None) -> bool:
+    """Whether the generated files of ``desc`` exist and record its current source hash."""
+    paths = generated_paths(desc.name, out_dir)
+    if not (paths.module.is_file() and paths.equations.is_file()):
+        return False
+    return f'SOURCE_SHA256 = "{source_hash(desc)}"' in paths.module.read_text()
+
+
+def generate(name_or_path: str | Path, out_dir: Path | None = None) -> list[Path]:
+    """Derive a model (a shipped name or a description file) and write what changed; return those paths.
+
+    Nothing is derived when the generated module already records the source hash
+    (description and generator): regeneration is then a no-op in milliseconds.
+    """
+    desc = load_model(name_or_path)
+    if is_fresh(desc, out_dir):
+        return []
+    model = derive(desc)
+    paths = generated_paths(desc.name, out_dir)
+    paths.module.parent.mkdir(parents=True, exist_ok=True)
     written = []
     if write_if_changed(paths.module, render_module(model)):
         written.append(paths.module)
@@ -186,12 +209,7 @@ def generate(name: str, out_dir: Path = GENERATED_DIR) -> list[Path]:
     return written
 
 
-def stale_models(out_dir: Path = GENERATED_DIR) -> list[str]:
+def stale_models(out_dir: Path | None = None) -> list[str]:
     """Shipped models whose generated module is missing or records another source hash."""
-    stale = []
-    for name in shipped_models():
-        module = generated_paths(name, out_dir).module
-        expected = f'SOURCE_SHA256 = "{source_hash(load_model(name))}"'
-        if not module.is_file() or expected not in module.read_text():
-            stale.append(name)
-    return stale
+    out_dir = generated.PACKAGE_DIR if out_dir is None else out_dir
+    return [name for name in shipped_models() if not is_fresh(load_model(name), out_dir)]

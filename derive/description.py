@@ -12,12 +12,15 @@ any description into equations of motion.
 from __future__ import annotations
 
 import hashlib
+import keyword
+import re
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
 import sympy as sp
-from sympy.parsing.sympy_parser import parse_expr
+
+from .expressions import ExpressionError, linear_terms, parse
 
 MODELS_DIR = Path(__file__).parent / "models"
 
@@ -46,13 +49,23 @@ class Coordinate:
     label: str
     unit: str
     latex: str
+    role: str = "other"  # one of COORDINATE_ROLES
 
 
 @dataclass(frozen=True)
 class Input:
+    """A runway input: the ground under one tire.
+
+    ``position``: longitudinal position of the tire, m forward of the reference
+    (an expression in the parameters): a tire further aft meets a runway
+    feature later.  ``track``: the runway track it rolls on.
+    """
+
     name: str
     label: str
     latex: str
+    position: sp.Expr = sp.Integer(0)
+    track: str = "center"
 
 
 @dataclass(frozen=True)
@@ -84,6 +97,8 @@ class ForceElement:
     bottom: str
     label: str
     latex: str
+    gear: str = ""             # the gear it belongs to (figure labels)
+    input: str | None = None   # the runway input under its gear (tire selection, runway delay)
 
 
 @dataclass(frozen=True)
@@ -101,16 +116,93 @@ class ModelDescription:
     source_sha256: str
 
 
-def _require(table: dict, key: str, where: str):
-    if key not in table:
-        raise ModelDescriptionError(f"{where}: missing key '{key}'")
-    return table[key]
+#: What a coordinate is for the analysis (figures, metrics, comfort, tuning); "other" when not said.
+COORDINATE_ROLES = ("heave", "pitch", "roll", "occupant", "seat", "unsprung", "other")
+#: Which runway track a ground input reads (ISO 8608 runways have a left and a right track).
+TRACKS = ("left", "right", "center")
+#: Names the generated code uses itself, so a model may not.
+RESERVED_NAMES = {"np", "p", "out", "Mapping", "t"}
+
+#: Keys each table of a description may have: (required, optional).
+TABLE_KEYS = {
+    "model": ({"name"}, {"title"}),
+    "parameter": ({"name", "group", "kind", "unit"}, {"latex", "description"}),
+    "coordinate": ({"name", "inertia"}, {"label", "unit", "latex", "role"}),
+    "input": ({"name"}, {"label", "latex", "position", "track"}),
+    "point": ({"name", "expr"}, {"label"}),
+    "spring": ({"name", "stiffness", "between"}, set()),
+    "damper": ({"name", "damping", "between"}, set()),
+    "force": ({"name", "top", "bottom"}, {"label", "latex", "gear", "input"}),
+}
 
 
-def _check_keys(table: dict, allowed: set[str], where: str) -> None:
-    unknown = sorted(set(table) - allowed)
-    if unknown:
-        raise ModelDescriptionError(f"{where}: unknown key(s) {unknown}; allowed: {sorted(allowed)}")
+class _Reader:
+    """Checks the tables of one file, naming file, table, element and key in every message."""
+
+    def __init__(self, path: Path):
+        self.where = str(path)
+
+    def fail(self, message: str):
+        raise ModelDescriptionError(f"{self.where}: {message}")
+
+    def entries(self, raw: dict, table: str, required: bool = False) -> list[dict]:
+        if table not in raw:
+            if required:
+                self.fail(f"missing [[{table}]] tables")
+            return []
+        items = raw[table]
+        if table == "model":
+            items = [items]
+        if not isinstance(items, list) or not all(isinstance(i, dict) for i in items):
+            self.fail(f"[{table}] must be {'a table' if table == 'model' else 'an array of tables [[' + table + ']]'}")
+        need, optional = TABLE_KEYS[table]
+        seen = set()
+        for number, item in enumerate(items, 1):
+            label = f"[{table}]" if table == "model" else f"[[{table}]] '{item.get('name', f'#{number}')}'"
+            missing = sorted(need - set(item))
+            if missing:
+                self.fail(f"{label}: missing key(s) {missing}")
+            unknown = sorted(set(item) - need - optional)
+            if unknown:
+                self.fail(f"{label}: unknown key(s) {unknown}; allowed: {sorted(need | optional)}")
+            for key, value in item.items():
+                if key != "between" and not isinstance(value, str):
+                    self.fail(f"{label}: {key} = {value!r}: must be a string")
+            name = item["name"]
+            if not _IDENTIFIER.fullmatch(name) or keyword.iskeyword(name) or name in RESERVED_NAMES:
+                self.fail(f"{label}: name '{name}' must be a Python-style identifier (letters, digits, _; not "
+                          f"starting with a digit or _), not a keyword or one of {sorted(RESERVED_NAMES)}")
+            if name in seen:
+                self.fail(f"[[{table}]] name '{name}' is used twice")
+            seen.add(name)
+        return items
+
+    def choice(self, item: dict, table: str, key: str, allowed: tuple[str, ...], default: str) -> str:
+        value = item.get(key, default)
+        if value not in allowed:
+            self.fail(f"[[{table}]] '{item['name']}': {key} = {value!r}: must be one of {list(allowed)}")
+        return value
+
+    def expression(self, item: dict, table: str, key: str, names: dict, coordinates: list) -> sp.Expr:
+        """A linear expression in ``coordinates`` without constant offset (or any in parameters if none)."""
+        label = f"[[{table}]] '{item['name']}'"
+        try:
+            expr = parse(item[key], names)
+        except ExpressionError as err:
+            self.fail(f"{label}: {key}: {err}")
+        if not coordinates:
+            return expr
+        nonlinear, constant = linear_terms(expr, coordinates)
+        if nonlinear:
+            self.fail(f"{label}: {key} = {item[key]!r} is not linear in the coordinates: term {nonlinear[0]} "
+                      "(the equations of motion are linear; write a small-angle form)")
+        if constant != 0:
+            self.fail(f"{label}: {key} = {item[key]!r} has a constant offset {constant}: points are displacements "
+                      "from the static equilibrium, so they must vanish when every coordinate is zero")
+        return expr
+
+
+_IDENTIFIER = re.compile(r"[A-Za-z][A-Za-z0-9_]*")
 
 
 def load_model(name_or_path: str | Path) -> ModelDescription:
@@ -129,86 +221,105 @@ def load_model(name_or_path: str | Path) -> ModelDescription:
         shipped = sorted(p.stem for p in MODELS_DIR.glob("*.toml"))
         raise ModelDescriptionError(f"no model description '{name_or_path}' (shipped: {shipped})")
     raw_bytes = path.read_bytes()
+    check = _Reader(path)
     try:
-        raw = tomllib.loads(raw_bytes.decode())
+        raw = tomllib.loads(raw_bytes.decode("utf-8"))
+    except UnicodeDecodeError as err:
+        check.fail(f"not UTF-8 text (byte {err.start})")
     except tomllib.TOMLDecodeError as err:
-        raise ModelDescriptionError(f"{path}: not valid TOML: {err}") from None
-    where = str(path)
-    _check_keys(raw, {"model", "parameter", "coordinate", "input", "point", "spring", "damper", "force"}, where)
-    head = _require(raw, "model", where)
+        check.fail(f"not valid TOML: {err}")
+    unknown = sorted(set(raw) - set(TABLE_KEYS))
+    if unknown:
+        check.fail(f"unknown table(s) {unknown}; allowed: {sorted(TABLE_KEYS)}")
+    if "model" not in raw:
+        check.fail("missing table [model]")
+    head = check.entries(raw, "model")[0]
 
     parameters = tuple(
-        Parameter(
-            name=p["name"], group=p["group"], kind=p["kind"], unit=p["unit"],
-            latex=p.get("latex", p["name"]), description=p.get("description", ""),
-        )
-        for p in raw.get("parameter", [])
-    )
+        Parameter(p["name"], p["group"], p["kind"], p["unit"], p.get("latex", p["name"]), p.get("description", ""))
+        for p in check.entries(raw, "parameter"))
     for p in parameters:
         if p.kind not in PARAMETER_KINDS:
-            raise ModelDescriptionError(f"{where}: parameter '{p.name}' has unknown kind '{p.kind}'")
+            check.fail(f"[[parameter]] '{p.name}': kind = '{p.kind}': must be one of {list(PARAMETER_KINDS)}")
+    raw_coordinates = check.entries(raw, "coordinate", required=True)
     coordinates = tuple(
-        Coordinate(c["name"], c["inertia"], c.get("label", c["name"]), c.get("unit", "m"), c.get("latex", c["name"]))
-        for c in _require(raw, "coordinate", where)
-    )
-    inputs = tuple(Input(i["name"], i.get("label", i["name"]), i.get("latex", i["name"])) for i in raw.get("input", []))
+        Coordinate(c["name"], c["inertia"], c.get("label", c["name"]), c.get("unit", "m"), c.get("latex", c["name"]),
+                   check.choice(c, "coordinate", "role", COORDINATE_ROLES, "other"))
+        for c in raw_coordinates)
+    raw_inputs = check.entries(raw, "input")
 
-    names = [p.name for p in parameters] + [c.name for c in coordinates] + [i.name for i in inputs]
+    names = [p.name for p in parameters] + [c.name for c in coordinates] + [i["name"] for i in raw_inputs]
     duplicates = sorted({n for n in names if names.count(n) > 1})
     if duplicates:
-        raise ModelDescriptionError(f"{where}: names used twice: {duplicates}")
-    parameter_names = {p.name for p in parameters}
+        check.fail(f"names used twice: {duplicates}")
+    parameter_symbols = {p.name: sp.Symbol(p.name, real=True) for p in parameters}
+    coordinate_symbols = {c.name: sp.Symbol(c.name, real=True) for c in coordinates}
     for c in coordinates:
-        if c.inertia not in parameter_names:
-            raise ModelDescriptionError(f"{where}: coordinate '{c.name}' has undeclared inertia '{c.inertia}'")
+        if c.inertia not in parameter_symbols:
+            check.fail(f"[[coordinate]] '{c.name}': inertia = '{c.inertia}' is not a declared parameter")
 
-    # Points may use coordinates and parameters, nothing else.
-    local = {n: sp.Symbol(n, real=True) for n in [p.name for p in parameters] + [c.name for c in coordinates]}
-    points = []
-    for pt in raw.get("point", []):
-        try:
-            expr = parse_expr(pt["expr"], local_dict=local, evaluate=True)
-        except Exception as err:  # sympy raises many kinds; the message is what matters
-            raise ModelDescriptionError(f"{where}: point '{pt['name']}': cannot parse '{pt['expr']}': {err}") from None
-        stray = sorted(str(s) for s in expr.free_symbols if str(s) not in local)
-        if stray:
-            raise ModelDescriptionError(f"{where}: point '{pt['name']}' uses undeclared names {stray}")
-        points.append(Point(pt["name"], expr, pt.get("label", pt["name"])))
+    # Positions are expressions in the parameters alone; points may use coordinates too.
+    inputs = tuple(
+        Input(i["name"], i.get("label", i["name"]), i.get("latex", i["name"]),
+              check.expression(i | {"position": i.get("position", "0")}, "input", "position", parameter_symbols, []),
+              check.choice(i, "input", "track", TRACKS, "center"))
+        for i in raw_inputs)
+    local = parameter_symbols | coordinate_symbols
+    points = tuple(Point(pt["name"], check.expression(pt, "point", "expr", local, list(coordinate_symbols.values())),
+                         pt.get("label", pt["name"]))
+                   for pt in check.entries(raw, "point"))
     endpoints = {c.name for c in coordinates} | {i.name for i in inputs} | {p.name for p in points}
+    if len(endpoints) != len(coordinates) + len(inputs) + len(points):
+        check.fail("a point has the name of a coordinate or input")
 
     def elements(kind: str, coefficient_key: str) -> tuple[Element, ...]:
         out = []
-        for el in raw.get(kind, []):
-            ends = tuple(el["between"])
-            coef = el[coefficient_key]
-            if coef not in parameter_names:
-                raise ModelDescriptionError(f"{where}: {kind} '{el['name']}' uses undeclared '{coef}'")
-            if len(ends) != 2 or any(e not in endpoints for e in ends):
-                raise ModelDescriptionError(f"{where}: {kind} '{el['name']}' joins unknown endpoints {ends}")
-            out.append(Element(el["name"], coef, ends))
+        for el in check.entries(raw, kind):
+            label = f"[[{kind}]] '{el['name']}'"
+            ends = el["between"]
+            if not isinstance(ends, list) or len(ends) != 2 or not all(isinstance(e, str) for e in ends):
+                check.fail(f"{label}: between = {ends!r}: must be two endpoint names")
+            if el[coefficient_key] not in parameter_symbols:
+                check.fail(f"{label}: {coefficient_key} = '{el[coefficient_key]}' is not a declared parameter")
+            stray = [e for e in ends if e not in endpoints]
+            if stray:
+                check.fail(f"{label}: unknown endpoint(s) {stray} (coordinates, points or inputs)")
+            out.append(Element(el["name"], el[coefficient_key], tuple(ends)))
         return tuple(out)
 
-    forces = tuple(
-        ForceElement(f["name"], f["top"], f["bottom"], f.get("label", f["name"]), f.get("latex", f["name"]))
-        for f in raw.get("force", [])
-    )
-    for f in forces:
-        if f.top not in endpoints or f.bottom not in endpoints:
-            raise ModelDescriptionError(f"{where}: force '{f.name}' joins unknown endpoints")
+    springs, dampers = elements("spring", "stiffness"), elements("damper", "damping")
+    input_names = {i.name for i in inputs}
+    forces = []
+    for f in check.entries(raw, "force"):
+        label = f"[[force]] '{f['name']}'"
+        for key in ("top", "bottom"):
+            if f[key] not in endpoints:
+                check.fail(f"{label}: {key} = '{f[key]}' is not a coordinate, point or input")
+        ground = f.get("input", _input_under(f["bottom"], springs + dampers, input_names))
+        if ground is not None and ground not in input_names:
+            check.fail(f"{label}: input = '{ground}' is not a declared [[input]]")
+        forces.append(ForceElement(f["name"], f["top"], f["bottom"], f.get("label", f["name"]),
+                                   f.get("latex", f["name"]), f.get("gear", f.get("label", f["name"])), ground))
 
     return ModelDescription(
-        name=_require(head, "name", where),
+        name=head["name"],
         title=head.get("title", ""),
         parameters=parameters,
         coordinates=coordinates,
         inputs=inputs,
-        points=tuple(points),
-        springs=elements("spring", "stiffness"),
-        dampers=elements("damper", "damping"),
-        forces=forces,
+        points=points,
+        springs=springs,
+        dampers=dampers,
+        forces=tuple(forces),
         source=path,
         source_sha256=hashlib.sha256(raw_bytes).hexdigest(),
     )
+
+
+def _input_under(bottom: str, elements, inputs: set[str]) -> str | None:
+    """The one runway input joined to ``bottom`` by a spring or damper (the tire), if there is exactly one."""
+    found = {end for el in elements if bottom in el.ends for end in el.ends if end in inputs}
+    return found.pop() if len(found) == 1 else None
 
 
 def shipped_models() -> list[str]:

@@ -63,6 +63,7 @@ class DerivedModel:
     point_displacement: sp.Matrix
     stroke: sp.Matrix
     top_point: sp.Matrix
+    input_position: sp.Matrix
 
 
 def derive(desc: ModelDescription) -> DerivedModel:
@@ -148,4 +149,5 @@ def derive(desc: ModelDescription) -> DerivedModel:
         ground_displacement_input=ground_displacement_input, ground_velocity_input=ground_velocity_input,
         point_displacement=point_displacement,
         stroke=strokes_plain.jacobian(q), top_point=tops_plain.jacobian(q),
+        input_position=sp.Matrix(len(desc.inputs), 1, [i.position for i in desc.inputs]),
     )

@@ -2,8 +2,8 @@
 
 GENERATED FILE - DO NOT EDIT.  Regenerate with `make derive` (`mrgear derive`).
 Generator:   mrgear derive/codegen.py
-Source:      derive/models/aircraft10.toml
-Source hash: 556b75c6f0ca611125debed009c501ae3b1498d5ed413361561d76cf62b656a4
+Source:      aircraft10.toml
+Source hash: 412ba66f5907a8e54c97ca2506127e9f81f42b3c3de6477cfbc48f9cde307afb
 SymPy:       1.14.0
 """
 
@@ -12,16 +12,20 @@ from collections.abc import Mapping
 import numpy as np
 
 MODEL_NAME = "aircraft10"
-SOURCE_SHA256 = "556b75c6f0ca611125debed009c501ae3b1498d5ed413361561d76cf62b656a4"
+SOURCE_SHA256 = "412ba66f5907a8e54c97ca2506127e9f81f42b3c3de6477cfbc48f9cde307afb"
 SYMPY_VERSION = "1.14.0"
 COORDINATES = ('xp1', 'xp2', 'xk1', 'xk2', 'x', 'theta', 'beta', 'xt1', 'xt2', 'xt3')
 COORDINATE_LABELS = ('pilot 1', 'pilot 2', 'seat 1', 'seat 2', 'bounce', 'pitch', 'roll', 'front gear', 'rear-left gear', 'rear-right gear')
 COORDINATE_UNITS = ('m', 'm', 'm', 'm', 'm', 'rad', 'rad', 'm', 'm', 'm')
+COORDINATE_ROLES = ('occupant', 'occupant', 'seat', 'seat', 'heave', 'pitch', 'roll', 'unsprung', 'unsprung', 'unsprung')
 INPUTS = ('xg1', 'xg2', 'xg3')
 INPUT_LABELS = ('front runway', 'rear-left runway', 'rear-right runway')
+INPUT_TRACKS = ('center', 'left', 'right')
 POINTS = ('seat1_attach', 'seat2_attach', 'front_attach', 'rear_left_attach', 'rear_right_attach')
 FORCES = ('front', 'rear_left', 'rear_right')
 FORCE_LABELS = ('front MR damper', 'rear-left MR damper', 'rear-right MR damper')
+FORCE_GEARS = ('front gear', 'rear-left gear', 'rear-right gear')
+FORCE_INPUTS = ('xg1', 'xg2', 'xg3')
 #: (name, group, kind, unit) of every parameter, sorted by name.
 PARAMETERS = (
     ('I_pitch', 'airframe', 'inertia', 'kg m^2'),
@@ -325,6 +329,18 @@ def top_point_matrix(p: Mapping[str, float]) -> np.ndarray:
     return out
 
 
+def input_position_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """x (inputs x 1): longitudinal position of each runway input, m forward."""
+    a = p["a"]
+    b = p["b"]
+    _t0 = -b
+    out = np.zeros((3, 1))
+    out[0, 0] = a
+    out[1, 0] = _t0
+    out[2, 0] = _t0
+    return out
+
+
 #: M, C, K as SymPy strings (sympify them), for symbolic comparisons.
 SYMBOLIC = {
     "mass": (
@@ -378,4 +394,5 @@ def matrices(p: Mapping[str, float]) -> dict[str, np.ndarray]:
         "point_displacement": point_displacement_matrix(p),
         "stroke": stroke_matrix(p),
         "top_point": top_point_matrix(p),
+        "input_position": input_position_matrix(p),
     }

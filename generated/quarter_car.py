@@ -2,8 +2,8 @@
 
 GENERATED FILE - DO NOT EDIT.  Regenerate with `make derive` (`mrgear derive`).
 Generator:   mrgear derive/codegen.py
-Source:      derive/models/quarter_car.toml
-Source hash: dd3f7d5d0a7ac48a08f9fb5af1e48174788e5adca857d0c320a44b3df8de6e95
+Source:      quarter_car.toml
+Source hash: 5259b8ef705ff2afb206cde4576b615f5d2fcba4e1c0d7e75d053379202faddd
 SymPy:       1.14.0
 """
 
@@ -12,16 +12,20 @@ from collections.abc import Mapping
 import numpy as np
 
 MODEL_NAME = "quarter_car"
-SOURCE_SHA256 = "dd3f7d5d0a7ac48a08f9fb5af1e48174788e5adca857d0c320a44b3df8de6e95"
+SOURCE_SHA256 = "5259b8ef705ff2afb206cde4576b615f5d2fcba4e1c0d7e75d053379202faddd"
 SYMPY_VERSION = "1.14.0"
 COORDINATES = ('zs', 'zu')
 COORDINATE_LABELS = ('body', 'wheel')
 COORDINATE_UNITS = ('m', 'm')
+COORDINATE_ROLES = ('heave', 'unsprung')
 INPUTS = ('zr',)
 INPUT_LABELS = ('road',)
+INPUT_TRACKS = ('center',)
 POINTS = ()
 FORCES = ('mr',)
 FORCE_LABELS = ('MR damper',)
+FORCE_GEARS = ('MR damper',)
+FORCE_INPUTS = ('zr',)
 #: (name, group, kind, unit) of every parameter, sorted by name.
 PARAMETERS = (
     ('cs', 'suspension', 'damping', 'N s/m'),
@@ -114,6 +118,12 @@ def top_point_matrix(p: Mapping[str, float]) -> np.ndarray:
     return out
 
 
+def input_position_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """x (inputs x 1): longitudinal position of each runway input, m forward."""
+    out = np.zeros((1, 1))
+    return out
+
+
 #: M, C, K as SymPy strings (sympify them), for symbolic comparisons.
 SYMBOLIC = {
     "mass": (
@@ -143,4 +153,5 @@ def matrices(p: Mapping[str, float]) -> dict[str, np.ndarray]:
         "point_displacement": point_displacement_matrix(p),
         "stroke": stroke_matrix(p),
         "top_point": top_point_matrix(p),
+        "input_position": input_position_matrix(p),
     }

@@ -6,11 +6,12 @@
 
 from __future__ import annotations
 
-import importlib
 from dataclasses import dataclass
 from types import ModuleType
 
 import numpy as np
+
+import generated
 
 from .errors import MrgearError
 
@@ -20,13 +21,63 @@ class ModelNotFoundError(MrgearError, LookupError):
 
 
 def load_generated(name: str) -> ModuleType:
-    """Import ``generated.<name>``, with a clear message if it does not exist."""
-    try:
-        return importlib.import_module(f"generated.{name}")
-    except ModuleNotFoundError:
+    """The generated module of model ``name`` (see :mod:`generated` for where it is looked for)."""
+    module = generated.load(name)
+    if module is None:
         raise ModelNotFoundError(
-            f"no generated model '{name}': run `mrgear derive` (or `make derive`) first"
-        ) from None
+            f"no generated model '{name}': run `mrgear derive` (or `mrgear derive FILE.toml` for a description "
+            "of your own) first")
+    return module
+
+
+@dataclass(frozen=True)
+class Roles:
+    """What the analysis needs to know about a model's coordinates and force elements.
+
+    From the ``role`` of each coordinate in the model description (heave, pitch,
+    roll, occupant, seat, unsprung, other; "other" when not given), the gear
+    label and ground input of each force element, and the position and track of
+    each runway input.  With no roles declared, every coordinate is "other" and
+    so shown everywhere.
+    """
+
+    coordinates: tuple[str, ...]
+    labels: tuple[str, ...]
+    units: tuple[str, ...]
+    roles: tuple[str, ...]
+
+    def with_role(self, *roles: str) -> list[str]:
+        return [c for c, r in zip(self.coordinates, self.roles) if r in roles]
+
+    def role_of(self, role: str) -> str | None:
+        """The first coordinate with ``role`` (e.g. the body's heave), or None."""
+        found = self.with_role(role)
+        return found[0] if found else None
+
+    def label(self, coordinate: str) -> str:
+        return self.labels[self.coordinates.index(coordinate)]
+
+    def unit(self, coordinate: str) -> str:
+        return self.units[self.coordinates.index(coordinate)]
+
+    @property
+    def body(self) -> list[str]:
+        return self.with_role("heave", "pitch", "roll")
+
+    @property
+    def shown(self) -> list[str]:
+        """Coordinates in ride figures and metrics: all but the unsprung masses (all if that leaves none)."""
+        return [c for c, r in zip(self.coordinates, self.roles) if r != "unsprung"] or list(self.coordinates)
+
+    @property
+    def fitness(self) -> list[str]:
+        """Accelerations a tuning fitness and the LQR design weigh: body and occupants (else every shown coordinate)."""
+        return self.with_role("heave", "pitch", "roll", "occupant") or self.shown
+
+    @property
+    def comfort(self) -> list[str]:
+        """Vertical accelerations rated by ISO 2631-1 Wk: occupants and seats, else the body's heave."""
+        return self.with_role("occupant", "seat") or self.with_role("heave")
 
 
 @dataclass(frozen=True)
@@ -45,6 +96,13 @@ class NumericModel:
     points: tuple[str, ...]
     forces: tuple[str, ...]
     force_labels: tuple[str, ...]
+    coordinate_roles: tuple[str, ...]
+    force_gears: tuple[str, ...]
+    force_inputs: tuple[str | None, ...]
+    input_labels: tuple[str, ...]
+    input_tracks: tuple[str, ...]
+    input_positions: np.ndarray  # m, forward
+    source_sha256: str
     M: np.ndarray
     C: np.ndarray
     K: np.ndarray
@@ -62,6 +120,10 @@ class NumericModel:
     def index(self, coordinate: str) -> int:
         return self.coordinates.index(coordinate)
 
+    @property
+    def roles(self) -> Roles:
+        return Roles(self.coordinates, self.coordinate_labels, self.coordinate_units, self.coordinate_roles)
+
 
 def numeric_model(name: str, values: dict[str, float]) -> NumericModel:
     """Evaluate the generated matrices of model ``name`` at ``values``."""
@@ -76,6 +138,13 @@ def numeric_model(name: str, values: dict[str, float]) -> NumericModel:
         points=mod.POINTS,
         forces=mod.FORCES,
         force_labels=mod.FORCE_LABELS,
+        coordinate_roles=mod.COORDINATE_ROLES,
+        force_gears=mod.FORCE_GEARS,
+        force_inputs=mod.FORCE_INPUTS,
+        input_labels=mod.INPUT_LABELS,
+        input_tracks=mod.INPUT_TRACKS,
+        input_positions=m["input_position"][:, 0],
+        source_sha256=mod.SOURCE_SHA256,
         M=m["mass"], C=m["damping"], K=m["stiffness"], B_F=m["force_input"],
         B_g=m["ground_displacement_input"], B_gd=m["ground_velocity_input"],
         P=m["point_displacement"], S=m["stroke"], A_top=m["top_point"],

@@ -84,6 +84,11 @@ class ModelParameters:
     def numeric(self) -> NumericModel:
         return numeric_model(self.model, self.values)
 
+    def provenance(self) -> dict[str, str]:
+        """Model name, the source hash of its generated code and the parameter file: for result metadata."""
+        return {"model": self.model, "model_source_sha256": load_generated(self.model).SOURCE_SHA256,
+                "params": self.source}
+
     def with_values(self, **changes: float) -> "ModelParameters":
         """A copy with some structural values changed (validated like the file)."""
         unknown = sorted(set(changes) - set(self.values))
@@ -140,7 +145,9 @@ def load_parameters(path: str | Path | None = None, model: str = "aircraft10") -
     if not path.is_file():
         raise ParameterError(f"{source}: parameter file not found")
     try:
-        raw = tomllib.loads(path.read_text())
+        raw = tomllib.loads(path.read_bytes().decode("utf-8"))
+    except UnicodeDecodeError as err:
+        raise ParameterError(f"{source}: not UTF-8 text (byte {err.start})") from None
     except tomllib.TOMLDecodeError as err:
         raise ParameterError(f"{source}: not valid TOML: {err}") from None
 

@@ -86,4 +86,4 @@ def simulate_reference(params: ModelParameters, scenario: Scenario, controller: 
                       np.zeros_like(force), xg, xgd])
     names = signal_names(model)
     return SimulationResult(t, data, [a for a, _ in names], [b for _, b in names], controller.name, scenario.name,
-                            {"solver": f"scipy solve_ivp {method} rtol={rtol:g} atol={atol:g}", "params": params.source})
+                            {"solver": f"scipy solve_ivp {method} rtol={rtol:g} atol={atol:g}", **params.provenance()})

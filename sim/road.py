@@ -312,17 +312,42 @@ class Scenario:
     notes: dict = field(default_factory=dict)
 
 
-def paper_runway(a: float, b: float, speed: float = 10.0, amplitude: float = 0.005,
-                 frequency: float = 2.0, front_onset: float = 0.5, rear_offset: float = 0.25) -> tuple[Runway, dict]:
-    """SPEC §4: sine onsets from taxi speed and wheelbase, a rear left/right offset.
+@dataclass(frozen=True)
+class TireLayout:
+    """Where each runway input of a model is: from the model description (sim.model.NumericModel).
 
-    front t1 = front_onset; rear-left t2 = t1 + (a + b)/speed; rear-right t3 = t2 + rear_offset.
+    ``offsets``: distance behind the leading tire, m (>= 0); ``tracks``: the runway
+    track each tire reads (left, right, or center).
     """
-    t1 = front_onset
-    t2 = t1 + (a + b) / speed
-    t3 = t2 + rear_offset
-    tires = tuple(TireProfile((Sine(amplitude, frequency, onset),)) for onset in (t1, t2, t3))
-    return Runway(tires), {"onsets_s": [t1, t2, t3]}
+
+    names: tuple[str, ...]
+    offsets: tuple[float, ...]
+    tracks: tuple[str, ...]
+
+    @classmethod
+    def of(cls, model) -> "TireLayout":
+        positions = np.asarray(model.input_positions, float)
+        lead = positions.max() if positions.size else 0.0
+        return cls(tuple(model.inputs), tuple(float(lead - x) for x in positions), tuple(model.input_tracks))
+
+    def spatial_tracks(self, center_track: str) -> tuple[str, ...]:
+        """Tracks of a two-track runway: centreline tires read ``center_track``."""
+        return tuple(center_track if t == "center" else t for t in self.tracks)
+
+
+def paper_runway(layout: TireLayout, speed: float = 10.0, amplitude: float = 0.005, frequency: float = 2.0,
+                 front_onset: float = 0.5, rear_offset: float = 0.25) -> tuple[Runway, dict]:
+    """SPEC §4: each tire's sine starts when the tire reaches the disturbance.
+
+    Onset of tire i: ``front_onset + offset_i / speed``, plus ``rear_offset`` on
+    the right track (the disturbance crosses the runway obliquely).  For the
+    paper's aircraft: front t1 = front_onset, rear-left t2 = t1 + (a + b)/speed,
+    rear-right t3 = t2 + rear_offset.
+    """
+    onsets = [front_onset + offset / speed + (rear_offset if track == "right" else 0.0)
+              for offset, track in zip(layout.offsets, layout.tracks)]
+    tires = tuple(TireProfile((Sine(amplitude, frequency, onset),)) for onset in onsets)
+    return Runway(tires), {"onsets_s": onsets}
 
 
 # ------------------------------------------------------------------ scenario files
@@ -363,17 +388,9 @@ def _component(source, where, c):
     raise ScenarioError(f"{source}: [{where}] type = {kind!r}: unknown component type (known: sine, bump)")
 
 
-def aircraft_tires(geometry: dict[str, float], nose_track: str = "left"):
-    """Offsets behind the nose gear and tracks of the aircraft10 tires (front, rear-left, rear-right)."""
-    wheelbase = geometry["a"] + geometry["b"]
-    return (0.0, wheelbase, wheelbase), (nose_track, "left", "right")
-
-
-def _spatial_runway(source, raw, geometry, n_inputs, speed, accel):
+def _spatial_runway(source, raw, layout: TireLayout, speed, accel):
     rw = raw["runway"]
     _only(source, "runway", rw, {"type", "class", "seed", "nose_track", "start", "components", "n_min", "n_max"})
-    if n_inputs != 3 or not {"a", "b"} <= set(geometry):
-        raise ScenarioError(f"{source}: spatial runways are laid out for the 3-tire aircraft (geometry a, b)")
     nose_track = rw.get("nose_track", "left")
     if nose_track not in TRACKS:
         raise ScenarioError(f"{source}: [runway] nose_track = {nose_track!r}: must be 'left' or 'right'")
@@ -404,21 +421,22 @@ def _spatial_runway(source, raw, geometry, n_inputs, speed, accel):
         events.append(Event(kind, _num(source, where, "position", ev),
                             _num(source, where, "length", ev, positive=True),
                             _num(source, where, size_key, ev, positive=kind == "pothole"), track))
-    offsets, tracks = aircraft_tires(geometry, nose_track)
-    runway = SpatialRunway(offsets, tracks, speed, accel, _num(source, "runway", "start", rw, default=0.0),
-                           roughness, tuple(events))
-    return runway, {"wheelbase_delay_s": offsets[1] / speed}
+    runway = SpatialRunway(layout.offsets, layout.spatial_tracks(nose_track), speed, accel,
+                           _num(source, "runway", "start", rw, default=0.0), roughness, tuple(events))
+    return runway, {"wheelbase_delay_s": max(layout.offsets, default=0.0) / speed}
 
 
-def load_scenario(path: str | Path | None, geometry: dict[str, float], n_inputs: int) -> Scenario:
-    """Read a scenario TOML file.
+def load_scenario(path: str | Path | None, model) -> Scenario:
+    """Read a scenario TOML file for ``model``.
 
     Parameters
     ----------
     path : file, or None for ``scenarios/paper.toml``
-    geometry : the model's parameter values (the "paper" runway uses a and b)
-    n_inputs : number of runway inputs of the model
+    model : sim.model.NumericModel; its runway inputs' positions and tracks lay out
+        the "paper", ISO 8608 and event runways
     """
+    layout = TireLayout.of(model)
+    n_inputs = len(layout.names)
     path = Path(path) if path is not None else SCENARIOS_DIR / "paper.toml"
     source = str(path)
     if not path.is_file():
@@ -440,16 +458,14 @@ def load_scenario(path: str | Path | None, geometry: dict[str, float], n_inputs:
     if "runway" in raw and "tire" in raw:
         raise ScenarioError(f"{source}: give either [runway] or [[tire]] tables, not both")
     if "runway" in raw and raw["runway"].get("type") in ("iso8608", "smooth"):
-        runway, notes = _spatial_runway(source, raw, geometry, n_inputs, speed, accel)
+        runway, notes = _spatial_runway(source, raw, layout, speed, accel)
     elif "runway" in raw:
         rw = raw["runway"]
         if rw.get("type") != "paper":
             raise ScenarioError(f"{source}: [runway] type = {rw.get('type')!r}: unknown (known: paper, iso8608, smooth)")
         _only(source, "runway", rw, {"type", "amplitude", "frequency", "front_onset", "rear_offset"})
-        if n_inputs != 3 or not {"a", "b"} <= set(geometry):
-            raise ScenarioError(f"{source}: the 'paper' runway needs a 3-tire model with geometry a, b")
         runway, notes = paper_runway(
-            geometry["a"], geometry["b"], speed,
+            layout, speed,
             _num(source, "runway", "amplitude", rw), _num(source, "runway", "frequency", rw, positive=True),
             _num(source, "runway", "front_onset", rw, nonnegative=True),
             _num(source, "runway", "rear_offset", rw, nonnegative=True),

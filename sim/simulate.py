@@ -19,6 +19,7 @@ import numpy as np
 from . import kernel
 from .atomic import atomic_output_dir
 from .controllers import Controller, Passive
+from .controllers.kinds import param_length
 from .errors import MrgearError
 from .model import NumericModel
 from .parameters import ModelParameters
@@ -140,6 +141,27 @@ def _steps(duration: float, dt: float, record_rate: float) -> tuple[int, int]:
     return n_steps, rec_every
 
 
+def controller_parameters(controller: Controller, km: "KernelModel", runs: int = 1,
+                          controller_params: np.ndarray | None = None) -> np.ndarray:
+    """The (runs, k) kernel parameters of a law, checked against the model's size.
+
+    The one place where a law's parameter vector meets a model: a vector sized
+    for another model (another number of force elements) is refused here.
+    """
+    if controller_params is None:
+        cparams = np.tile(controller.kernel_params(km.nf), (runs, 1))
+    else:
+        cparams = np.atleast_2d(np.asarray(controller_params, float))
+    expected = param_length(controller.kernel_kind(), km.n, km.nf, km.ng)
+    if cparams.shape != (runs, expected):
+        raise MrgearError(f"{controller.name}: {cparams.shape[-1]} kernel parameters per run for a model with "
+                          f"{km.nf} force elements, {km.n} coordinates and {km.ng} inputs; the law needs {expected}")
+    bad = np.nonzero(~np.all(np.isfinite(cparams), axis=1))[0]
+    if bad.size:
+        raise MrgearError(f"{controller.name}: the parameters of run {int(bad[0])} are not all finite numbers")
+    return np.ascontiguousarray(cparams)
+
+
 def _raise_diverged(model: NumericModel, step: int, index: int, dt: float, label: str) -> None:
     raise SimulationDiverged(
         f"{label}: run diverged at t = {step * dt:.4f} s: state '{state_names(model)[index]}' is not finite "
@@ -169,6 +191,7 @@ def simulate(params: ModelParameters, scenario: Scenario, controller: Controller
     model, km = kernel_model([params])
     n_steps, rec_every = _steps(scenario.duration, dt, record_rate)
     xg, xgd = scenario.runway.sample(dt, n_steps)
+    cparams = controller_parameters(controller, km)
     names = signal_names(model)
     out = np.empty((n_steps // rec_every + 1, len(names)))  # the kernel writes every row
     sumsq = np.zeros(len(names))
@@ -176,12 +199,12 @@ def simulate(params: ModelParameters, scenario: Scenario, controller: Controller
     status, index = kernel.run_one(
         km.g_rows, km.g_cols, km.g_vals[0], km.n, km.nf, km.ng, km.S[0], km.A_top[0], km.damper[0], km.scaling[0],
         xg, xgd, dt, n_steps, rec_every, controller.steps_per_sample(dt), controller.kernel_kind(),
-        controller.kernel_params(km.nf), controller.kernel_table(), controller.v_limit, True, out, sumsq, peak)
+        cparams[0], controller.kernel_table(), controller.v_limit, True, out, sumsq, peak)
     if status != kernel.OK:
         _raise_diverged(model, status, index, dt, f"{controller.name} on {scenario.name}")
     t = np.arange(out.shape[0]) * (rec_every * dt)
     return SimulationResult(t, out, [n for n, _ in names], [u for _, u in names], controller.name, scenario.name,
-                            {"dt": dt, "solver": "fast (numba RK4)", "params": params.source})
+                            {"dt": dt, "solver": "fast (numba RK4)", **params.provenance()})
 
 
 @dataclass
@@ -232,8 +255,7 @@ def simulate_batch(param_sets: Sequence[ModelParameters], scenarios: Sequence[Sc
     grids = [s.runway.sample(dt, n_steps) for s in scenarios]
     xg = np.ascontiguousarray(np.array([g[0] for g in grids]))
     xgd = np.ascontiguousarray(np.array([g[1] for g in grids]))
-    cp = controller.kernel_params(km.nf)
-    cparams = np.ascontiguousarray(np.tile(cp, (runs, 1)) if controller_params is None else np.asarray(controller_params, float))
+    cparams = controller_parameters(controller, km, runs, controller_params)
     names = signal_names(model)
     nrec = n_steps // rec_every + 1
     out = np.zeros((runs, nrec if record else 1, len(names)))

@@ -1,11 +1,12 @@
-"""Tuning the nine PID gains (Kp, Ki, Kd of three gears) on the default scenario.
+"""Tuning a law's gains (PID: Kp, Ki, Kd per force element) on a scenario.
 
 The paper tunes by PSO but does not give its fitness.  Ours:
 
-    J(gains) = 1/5 * sum_s RMS_s(gains) / RMS_s(passive),
-    s in {bounce acc., pitch acc., roll acc., pilot 1 acc., pilot 2 acc.},
+    J(gains) = 1/N * sum_s RMS_s(gains) / RMS_s(passive),
+    s = the accelerations of the model's fitness coordinates (sim.model.Roles.fitness:
+        the body and the occupants; for aircraft10 bounce, pitch, roll, pilot 1, pilot 2),
 
-so J = 1 is "as good as passive", each term is dimensionless and the five
+so J = 1 is "as good as passive", each term is dimensionless and the
 comfort-relevant accelerations weigh equally.  Each PSO iteration is one
 parallel batch of simulations on the compiled kernel.  A baseline,
 scipy.optimize.differential_evolution, gets the same evaluation budget.
@@ -20,35 +21,53 @@ from scipy.optimize import differential_evolution
 from tqdm.auto import tqdm
 
 from .controllers import Passive, PIDHeaviside
-from .controllers.pid import TABLE2_GAINS
+from .errors import MrgearError
 from .parameters import ModelParameters
 from .pso import PSOResult, PSOSettings, minimize
 from .road import Scenario
 from .simulate import simulate_batch
 
-FITNESS_SIGNALS = ("x_acc", "theta_acc", "beta_acc", "xp1_acc", "xp2_acc")
-#: Search box per gear: Kp [N/m], Ki [N/(m s)], Kd [N s/m]; it contains Table 2.
-GAIN_LOWER = np.array([0.0, 0.0, 0.0] * 3)
-GAIN_UPPER = np.array([1.0e6, 5.0e3, 1.0e5] * 3)
-GAIN_NAMES = [f"{k}{i}" for i in (1, 2, 3) for k in ("Kp", "Ki", "Kd")]
+#: Search box per force element: Kp [N/m], Ki [N/(m s)], Kd [N s/m]; for aircraft10 it contains Table 2.
+PID_LOWER = (0.0, 0.0, 0.0)
+PID_UPPER = (1.0e6, 5.0e3, 1.0e5)
+
+
+def fitness_signals(model) -> list[str]:
+    """The accelerations J weighs, from the model's roles."""
+    return [f"{c}_acc" for c in model.roles.fitness]
+
+
+def pid_box(forces) -> tuple[np.ndarray, np.ndarray, list[str]]:
+    """Lower and upper bounds and names of the PID gain vector (Kp, Ki, Kd of each force element in turn)."""
+    nf = len(forces)
+    names = [f"{k}_{f}" for f in forces for k in ("Kp", "Ki", "Kd")]
+    return np.array(PID_LOWER * nf), np.array(PID_UPPER * nf), names
 
 
 class PIDFitness:
-    """Batch fitness of PID gain vectors (P, 9) -> (P,) on one scenario."""
+    """Batch fitness of PID gain vectors (P, 3 nf) -> (P,) on one scenario."""
 
     def __init__(self, params: ModelParameters, scenario: Scenario, template: PIDHeaviside = PIDHeaviside()):
         self.params, self.scenario, self.template = params, scenario, template
+        self.model = params.numeric()
+        self.nf = len(self.model.forces)
+        self.signals = fitness_signals(self.model)
         passive = simulate_batch([params], scenario, Passive())
-        self.columns = [passive.column(s) for s in FITNESS_SIGNALS]
+        self.columns = [passive.column(s) for s in self.signals]
         self.passive_rms = passive.rms[0, self.columns]
+        quiet = [s for s, r in zip(self.signals, self.passive_rms) if not r > 0]
+        if quiet:
+            raise MrgearError(f"tuning fitness: the passive run does not move {quiet} on scenario "
+                              f"'{scenario.name}' (RMS 0), so J = RMS/RMS(passive) is undefined: choose a scenario "
+                              "that excites them")
         self.evaluations = 0
 
     def kernel_params(self, gains: np.ndarray) -> np.ndarray:
         rows = []
         for g in np.atleast_2d(gains):
-            rows.append(PIDHeaviside(gains=tuple(map(tuple, g.reshape(3, 3))), vmax=self.template.vmax,
+            rows.append(PIDHeaviside(gains=tuple(map(tuple, np.reshape(g, (self.nf, 3)))), vmax=self.template.vmax,
                                      derivative_tau=self.template.derivative_tau,
-                                     sample_rate=self.template.sample_rate).kernel_params(3))
+                                     sample_rate=self.template.sample_rate).kernel_params(self.nf))
         return np.array(rows)
 
     def __call__(self, gains: np.ndarray) -> np.ndarray:
@@ -61,19 +80,16 @@ class PIDFitness:
 class LawFitness(PIDFitness):
     """The same fitness for any law that maps a gain vector to itself (``from_vector``)."""
 
-    def __init__(self, params: ModelParameters, scenario: Scenario, template):
-        super().__init__(params, scenario, template)
-
     def kernel_params(self, gains: np.ndarray) -> np.ndarray:
-        return np.array([self.template.from_vector(g).kernel_params(3) for g in np.atleast_2d(gains)])
+        return np.array([self.template.from_vector(g).kernel_params(self.nf) for g in np.atleast_2d(gains)])
 
 
 def tune_law(params: ModelParameters, scenario: Scenario, template, settings: PSOSettings = PSOSettings(),
              progress: bool = True) -> PSOResult:
-    """PSO over ``template.bounds()`` (skyhook, hybrid, ...): same fitness, same batch evaluation."""
-    lower, upper = template.bounds()
-    return minimize(LawFitness(params, scenario, template), lower, upper, settings, progress=progress,
-                    label=f"PSO {template.name}")
+    """PSO over ``template.bounds(nf)`` (skyhook, hybrid, ...): same fitness, same batch evaluation."""
+    fitness = LawFitness(params, scenario, template)
+    lower, upper = template.bounds(fitness.nf)
+    return minimize(fitness, lower, upper, settings, progress=progress, label=f"PSO {template.name}")
 
 
 @dataclass
@@ -83,13 +99,14 @@ class TuningResult:
     de_f: float
     de_history: np.ndarray
     de_evaluations: int
-    table2_f: float
+    reference_f: float  # J of the gains the template came with (Table 2 for aircraft10), nan if none
     passive_f: float = 1.0
 
 
 def run_de(fitness: PIDFitness, budget: int, seed: int, progress: bool = True):
     """differential_evolution on the same box with about ``budget`` evaluations."""
-    dims = GAIN_LOWER.size
+    lower, upper, _ = pid_box(fitness.model.forces)
+    dims = lower.size
     popsize = max(1, int(np.ceil(30 / dims)))
     pop = popsize * dims
     maxiter = max(1, budget // pop - 1)
@@ -104,7 +121,7 @@ def run_de(fitness: PIDFitness, budget: int, seed: int, progress: bool = True):
         bar.update(1)
 
     start = fitness.evaluations
-    res = differential_evolution(vectorized, list(zip(GAIN_LOWER, GAIN_UPPER)), popsize=popsize, maxiter=maxiter,
+    res = differential_evolution(vectorized, list(zip(lower, upper)), popsize=popsize, maxiter=maxiter,
                                  seed=seed, vectorized=True, updating="deferred", polish=False, tol=0,
                                  callback=callback)
     bar.close()
@@ -112,13 +129,14 @@ def run_de(fitness: PIDFitness, budget: int, seed: int, progress: bool = True):
 
 
 def tune_pid(params: ModelParameters, scenario: Scenario, settings: PSOSettings = PSOSettings(),
-             progress: bool = True, with_de: bool = True) -> TuningResult:
-    fitness = PIDFitness(params, scenario)
-    table2 = np.array(TABLE2_GAINS).ravel()
-    table2_f = float(fitness(table2)[0])
-    pso = minimize(fitness, GAIN_LOWER, GAIN_UPPER, settings, progress=progress, label="PSO")
+             progress: bool = True, with_de: bool = True, template: PIDHeaviside = PIDHeaviside()) -> TuningResult:
+    """PSO (and a DE baseline) of the PID gains; ``template`` gives Vmax, the filter and reference gains."""
+    fitness = PIDFitness(params, scenario, template)
+    lower, upper, _ = pid_box(fitness.model.forces)
+    reference_f = float(fitness(np.ravel(template.gains))[0]) if len(template.gains) else float("nan")
+    pso = minimize(fitness, lower, upper, settings, progress=progress, label="PSO")
     if with_de:
         de_x, de_f, de_hist, de_evals = run_de(fitness, pso.evaluations, settings.seed, progress)
     else:
-        de_x, de_f, de_hist, de_evals = np.full(9, np.nan), np.nan, np.array([]), 0
-    return TuningResult(pso, de_x, de_f, de_hist, de_evals, table2_f)
+        de_x, de_f, de_hist, de_evals = np.full(lower.size, np.nan), np.nan, np.array([]), 0
+    return TuningResult(pso, de_x, de_f, de_hist, de_evals, reference_f)

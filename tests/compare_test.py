@@ -6,13 +6,13 @@ import re
 import pytest
 
 from analysis import compare, report
-from sim.controllers import FuzzyController, Passive, PIDHeaviside
+from sim.controllers import FuzzyController, Passive
 
 
 @pytest.fixture(scope="module")
-def compared(tmp_path_factory, params, scenario):
+def compared(tmp_path_factory, params, scenario, pid):
     out = tmp_path_factory.mktemp("results") / "compare"
-    summary = compare.run(params, scenario, [Passive(), PIDHeaviside(), FuzzyController()], out)
+    summary = compare.run(params, scenario, [Passive(), pid, FuzzyController()], out)
     return out, summary
 
 
@@ -32,9 +32,9 @@ def test_metrics_table_columns_and_rows(compared):
     assert len(rows) == 3 * 7 * 2
     passive = [r for r in rows if r["controller"] == "passive"]
     assert all(float(r["rms_change_vs_passive_pct"]) == 0.0 for r in passive)
-    pilot = next(r for r in rows if r["controller"] == "fuzzy" and r["signal"] == "pilot1" and r["quantity"] == "acceleration")
+    pilot = next(r for r in rows if r["controller"] == "fuzzy" and r["signal"] == "xp1" and r["quantity"] == "acceleration")
     assert 0 < float(pilot["wk_weighted_rms"]) < float(pilot["rms"])  # Wk attenuates at 2 Hz (0.53)
-    bounce = next(r for r in rows if r["signal"] == "bounce" and r["quantity"] == "acceleration")
+    bounce = next(r for r in rows if r["signal"] == "x" and r["quantity"] == "acceleration")
     assert bounce["wk_weighted_rms"] == ""
 
 

@@ -1,4 +1,4 @@
-"""Shared fixtures: the shipped parameters, numeric model and default scenario."""
+"""Shared fixtures: the shipped parameters, numeric model, default scenario and gains."""
 
 import pytest
 
@@ -17,8 +17,23 @@ def model(params):
 
 
 @pytest.fixture(scope="session")
-def scenario(params):
-    return load_scenario(None, params.values, 3)
+def scenario(model):
+    return load_scenario(None, model)
+
+
+@pytest.fixture(scope="session")
+def gains(model):
+    from sim.gains import load_gains
+
+    return load_gains(None, model)
+
+
+@pytest.fixture(scope="session")
+def pid(model, gains):
+    """The paper's PID + Heaviside law: Table 2 gains and Vmax from params/aircraft10.gains.toml."""
+    from sim.controllers.factory import build
+
+    return build("pid", model, gains)
 
 
 @pytest.fixture(scope="session")

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from sim.controllers import ConstantVoltage, ControllerError, FuzzyController, Passive, PIDHeaviside
-from sim.controllers.pid import PAPER_VMAX, heaviside_voltage
+from sim.controllers.pid import heaviside_voltage
 from sim.simulate import simulate
 
 
@@ -15,9 +15,10 @@ def test_heaviside_law_three_values():
     assert heaviside_voltage(-100.0, 50.0, 0.76) == 0.0       # opposite sign: release
 
 
-def test_pid_voltages_are_exactly_0_half_and_vmax(params, scenario):
-    r = simulate(params, scenario, PIDHeaviside())
-    for gear, vmax in zip(("front", "rear_left", "rear_right"), PAPER_VMAX):
+def test_pid_voltages_are_exactly_0_half_and_vmax(params, scenario, pid):
+    assert pid.vmax == (0.76, 0.65, 0.65)  # the paper's Vmax (section 4), from the gains file
+    r = simulate(params, scenario, pid)
+    for gear, vmax in zip(("front", "rear_left", "rear_right"), pid.vmax):
         values = set(np.unique(r[f"voltage_cmd_{gear}"]))
         assert values <= {0.0, vmax / 2, vmax} and len(values) >= 2
 

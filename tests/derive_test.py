@@ -143,5 +143,5 @@ def test_generated_header_names_generator_hash_and_sympy():
 def test_bad_model_description_is_reported(tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text(load_model("quarter_car").source.read_text().replace('between = ["zs", "zu"]', 'between = ["zs", "nowhere"]', 1))
-    with pytest.raises(ModelDescriptionError, match="unknown endpoints"):
+    with pytest.raises(ModelDescriptionError, match=r"\[\[spring\]\] .suspension.: unknown endpoint\(s\) \[.nowhere.\]"):
         load_model(bad)

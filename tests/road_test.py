@@ -23,10 +23,20 @@ def test_velocity_is_the_derivative(component):
     np.testing.assert_allclose(component.velocity(t)[inside], numeric[inside], atol=1e-5 * np.abs(numeric).max())
 
 
-def test_general_form_file_loads(params):
+def test_bump_file_follows_the_tire_positions(model):
+    """The shipped bump meets the front tire at 0.5-0.7 s and both rear tires (a + b)/V = 0.97 s later."""
     from sim.road import SCENARIOS_DIR
-    sc = load_scenario(SCENARIOS_DIR / "bump.toml", params.values, 3)
+    sc = load_scenario(SCENARIOS_DIR / "bump.toml", model)
     assert sc.duration == 5.0 and sc.runway.displacement(0.6)[0, 0] == pytest.approx(0.03)
+    np.testing.assert_allclose(sc.runway.displacement(0.6 + 0.97)[0], [0.0, 0.03, 0.03], atol=1e-12)
+
+
+def test_general_form_file_loads(tmp_path, model):
+    path = tmp_path / "s.toml"
+    path.write_text("[scenario]\nduration = 2\ntaxi_speed = 10\n" + "[[tire]]\ncomponents = [{type='bump', "
+                    "height=0.03, duration=0.2, onset=0.5}]\n" * 3)
+    sc = load_scenario(path, model)
+    assert sc.duration == 2.0 and sc.runway.displacement(0.6)[0, 0] == pytest.approx(0.03)
 
 
 @pytest.mark.parametrize("text,message", [
@@ -41,5 +51,5 @@ def test_bad_scenarios_are_reported(tmp_path, params, text, message):
     path = tmp_path / "s.toml"
     path.write_text(text)
     with pytest.raises(ScenarioError, match=message) as info:
-        load_scenario(path, params.values, 3)
+        load_scenario(path, params.numeric())
     assert str(path) in str(info.value)

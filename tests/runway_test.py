@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from sim.road import ISO8608_GD_N0, Event, Roughness, ScenarioError, SpatialRunway, aircraft_tires, load_scenario
+from sim.road import ISO8608_GD_N0, Event, Roughness, ScenarioError, SpatialRunway, TireLayout, load_scenario
 
 
 def test_roughness_variance_follows_the_psd():
@@ -32,8 +32,11 @@ def test_same_seed_same_runway_and_tracks_differ():
     assert not np.allclose(a.exact(s, "left")[0], Roughness("C", 8).exact(s, "left")[0])
 
 
-def test_rear_tire_sees_the_nose_bumps_a_wheelbase_later(params):
-    offsets, tracks = aircraft_tires(params.values, nose_track="left")
+def test_rear_tire_sees_the_nose_bumps_a_wheelbase_later(params, model):
+    layout = TireLayout.of(model)
+    assert layout.offsets == pytest.approx((0.0, 9.7, 9.7))  # a + b behind the nose gear
+    offsets, tracks = layout.offsets, layout.spatial_tracks("left")
+    assert tracks == ("left", "left", "right")
     rw = SpatialRunway(offsets, tracks, speed=12.0, roughness=Roughness("B", 2))
     delay = offsets[1] / 12.0
     t = np.linspace(1.0, 5.0, 400)
@@ -69,19 +72,19 @@ def test_bad_runway_files(tmp_path, params, extra, message):
     path = tmp_path / "r.toml"
     path.write_text("[scenario]\nduration = 4\ntaxi_speed = 10\n" + extra)
     with pytest.raises(ScenarioError, match=message):
-        load_scenario(path, params.values, 3)
+        load_scenario(path, params.numeric())
 
 
 def test_reversing_taxi_is_refused(tmp_path, params):
     path = tmp_path / "r.toml"
     path.write_text("[scenario]\nduration = 4\ntaxi_speed = 2\ntaxi_acceleration = -1\n[runway]\ntype = 'smooth'\n")
     with pytest.raises(ScenarioError, match="stop and reverse"):
-        load_scenario(path, params.values, 3)
+        load_scenario(path, params.numeric())
 
 
 def test_shipped_rough_scenario_runs(params):
     from sim.road import SCENARIOS_DIR
     from sim.simulate import simulate
-    sc = load_scenario(SCENARIOS_DIR / "rough_c.toml", params.values, 3)
+    sc = load_scenario(SCENARIOS_DIR / "rough_c.toml", params.numeric())
     r = simulate(params, sc)
     assert r.metrics()["xp1_acc"]["rms"] > 0.5

@@ -58,7 +58,7 @@ def test_passive_on_is_a_constant_full_voltage(params, scenario):
 def test_tunable_vectors_round_trip():
     law = Hybrid().from_vector(np.array([0.3, 10.0, 20.0, 30.0]))
     assert law.alpha == 0.3 and law.gain == (10.0, 20.0, 30.0)
-    lo, hi = Hybrid.bounds()
+    lo, hi = Hybrid.bounds(3)
     assert lo.shape == hi.shape == (4,)
 
 
@@ -67,7 +67,7 @@ def test_lqr_weights_round_trip_and_tune(params, scenario, model):
     from sim.tuning import tune_law
 
     default = design_lqr(model)
-    lo, hi = default.bounds()
+    lo, hi = default.bounds(3)
     again = default.from_vector(np.concatenate([np.zeros(len(lo) - 1), [-7.0]]))  # scales 1, weight 1e-7
     np.testing.assert_allclose(again.gains, default.gains, rtol=1e-9)
     res = tune_law(params, scenario, default, PSOSettings(particles=4, iterations=2, seed=0), progress=False)

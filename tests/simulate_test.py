@@ -8,6 +8,7 @@ import pytest
 from analysis.bench import rms_agreement, varied_parameters
 from sim.controllers import ConstantVoltage, FuzzyController, Passive, PIDHeaviside
 from sim.road import Runway, Scenario, TireProfile
+from sim.errors import MrgearError
 from sim.simulate import SimulationDiverged, simulate, simulate_batch
 
 
@@ -42,7 +43,7 @@ def test_voltage_filter_step_response(params, scenario):
 
 def test_rest_stays_at_rest(params):
     flat = Scenario("flat", Runway(tuple(TireProfile() for _ in range(3))), 1.0, 10.0)
-    r = simulate(params, flat, PIDHeaviside())
+    r = simulate(params, flat, PIDHeaviside(gains=((75000.0, 0.0, 80.0),), vmax=0.76))
     assert np.abs(r.data[:, : 3 * 10]).max() == 0.0
 
 
@@ -71,6 +72,8 @@ def test_divergence_names_time_and_state_and_saves_nothing(params, scenario, tmp
         simulate(params.with_values(mt1=0.1), scenario, Passive(), dt=1e-3)
     assert "nothing was saved" in str(info.value)
     with pytest.raises(SimulationDiverged, match="batch run 1"):
+        simulate_batch([params, params.with_values(mt1=0.1)], scenario, ConstantVoltage(voltage=0.0), dt=1e-3)
+    with pytest.raises(MrgearError, match="parameters of run 1 are not all finite"):
         simulate_batch([params], scenario, ConstantVoltage(voltage=0.0),
                        controller_params=np.array([[0.0] * 3, [np.nan] * 3]))
 
@@ -91,4 +94,4 @@ def test_save_writes_units_and_metrics_atomically(params, scenario, tmp_path):
 def test_reference_refuses_sampled_controllers(params, scenario):
     from sim.errors import MrgearError
     with pytest.raises(MrgearError, match="constant-voltage laws only"):
-        simulate(params, scenario, PIDHeaviside(), solver="reference")
+        simulate(params, scenario, PIDHeaviside(gains=((1.0, 0.0, 0.0),)), solver="reference")

@@ -10,40 +10,46 @@ from analysis import sweep
 CONTROLLERS = ["passive", "fuzzy"]
 
 
+@pytest.fixture(scope="module")
+def setup():
+    from sim.parameters import default_parameter_file
+    return sweep.SweepSetup("aircraft10", str(default_parameter_file("aircraft10")), None, 2.0)
+
+
 def test_cross_product_of_cases():
     cases = sweep.make_cases(CONTROLLERS, [5.0, 10.0], ["A", "C"], 2, ["", "M=1.1"])
     assert len(cases) == 2 * 2 * 2 * 2 * 2
     assert len({c.key for c in cases}) == len(cases)
 
 
-def test_local_and_dask_executors_agree():
+def test_local_and_dask_executors_agree(setup):
     distributed = pytest.importorskip("dask.distributed")
     cases = sweep.make_cases(CONTROLLERS, [8.0], ["B"], 2)
-    local = sweep.execute(cases, None, 2.0, progress=False)
+    local = sweep.execute(cases, setup, progress=False)
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
                                     silence_logs=40) as cluster:
-        remote = sweep.execute(cases, None, 2.0, scheduler=cluster.scheduler_address, progress=False)
+        remote = sweep.execute(cases, setup, scheduler=cluster.scheduler_address, progress=False)
     assert [r["controller"] for r in local] == [r["controller"] for r in remote]
     for a, b in zip(local, remote):
         differing = {k: (a[k], b[k]) for k in a if a[k] != b[k]}
         assert not differing, differing  # identical numbers, not just close
 
 
-def test_interrupted_sweep_resumes_without_redoing(tmp_path, monkeypatch):
+def test_interrupted_sweep_resumes_without_redoing(tmp_path, monkeypatch, setup):
     cases = sweep.make_cases(CONTROLLERS, [8.0], ["A"], 2)
     ledger = tmp_path / "ledger.jsonl"
-    first = sweep.execute(cases[:2], None, 2.0, ledger=ledger, progress=False)  # "interrupted" after two
+    first = sweep.execute(cases[:2], setup, ledger=ledger, progress=False)  # "interrupted" after two
     calls = []
     real = sweep.run_chunk
     monkeypatch.setattr(sweep, "run_chunk", lambda chunk, *a: calls.append(len(chunk)) or real(chunk, *a))
-    rows = sweep.execute(cases, None, 2.0, ledger=ledger, progress=False)
+    rows = sweep.execute(cases, setup, ledger=ledger, progress=False)
     assert sum(calls) == len(cases) - 2
     assert rows[:2] == first
     assert len(ledger.read_text().splitlines()) == len(cases)
 
 
-def test_sweep_writes_tables_and_figure(tmp_path):
-    rows = sweep.run(tmp_path / "out", CONTROLLERS, [5.0, 10.0], ["A"], 1, duration=2.0, progress=False)
+def test_sweep_writes_tables_and_figure(tmp_path, params):
+    rows = sweep.run(tmp_path / "out", params, CONTROLLERS, [5.0, 10.0], ["A"], 1, duration=2.0, progress=False)
     assert (tmp_path / "out" / "comfort_vs_speed.png").is_file()
     assert (tmp_path / "out" / "summary.csv").read_text().count("\n") == 1 + 4
     assert all(r["xp1_wk_weighted_rms"] > 0 for r in rows)

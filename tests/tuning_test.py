@@ -2,7 +2,6 @@
 
 import numpy as np
 
-from sim.controllers.pid import TABLE2_GAINS
 from sim.pso import PSOSettings
 from sim.tuning import PIDFitness, tune_pid
 
@@ -14,12 +13,13 @@ def test_passive_like_gains_score_one(params, scenario):
     assert fit(np.zeros(9))[0] == 1.0
 
 
-def test_same_seed_same_gains_and_beats_table2(params, scenario):
+def test_same_seed_same_gains_and_beats_table2(params, scenario, pid):
+    assert pid.gains == ((75000.0, 0.0, 80.0), (180500.0, 300.0, 20.0), (180500.0, 400.0, 0.0))  # Table 2
     settings = PSOSettings(particles=6, iterations=4, seed=11)
-    a = tune_pid(params, scenario, settings, progress=False, with_de=False)
-    b = tune_pid(params, scenario, settings, progress=False, with_de=False)
+    a = tune_pid(params, scenario, settings, progress=False, with_de=False, template=pid)
+    b = tune_pid(params, scenario, settings, progress=False, with_de=False, template=pid)
     np.testing.assert_array_equal(a.pso.best_x, b.pso.best_x)
     assert a.pso.best_f == b.pso.best_f
-    fit = PIDFitness(params, scenario)
-    assert np.isclose(fit(np.array(TABLE2_GAINS).ravel())[0], a.table2_f)
-    assert a.table2_f < 1.0  # Table 2 beats passive by our fitness too
+    fit = PIDFitness(params, scenario, pid)
+    assert np.isclose(fit(np.ravel(pid.gains))[0], a.reference_f)
+    assert a.reference_f < 1.0  # Table 2 beats passive by our fitness too

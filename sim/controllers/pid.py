@@ -26,21 +26,20 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import kinds
-from .base import Controller, per_gear
-
-#: Table 2 of the paper (index 1 front, 2 rear-left, 3 rear-right).
-TABLE2_GAINS = ((75000.0, 0.0, 80.0), (180500.0, 300.0, 20.0), (180500.0, 400.0, 0.0))
-#: The paper's Vmax: 0.76 V front, 0.65 V rear (section 4).
-PAPER_VMAX = (0.76, 0.65, 0.65)
-
+from .base import Controller, ControllerError, per_gear
 
 @dataclass(frozen=True)
 class PIDHeaviside(Controller):
-    """Gains per gear as ((Kp, Ki, Kd), ...): Kp in N/m, Ki in N/(m s), Kd in N s/m."""
+    """Gains per gear as ((Kp, Ki, Kd), ...): Kp in N/m, Ki in N/(m s), Kd in N s/m.
 
-    gains: tuple = TABLE2_GAINS
-    vmax: tuple | float = PAPER_VMAX
-    derivative_tau: float = 0.002  # s: a 80 Hz corner, 4x above the highest mode
+    One row per force element of the model, or a single row for every one; the
+    model's own gains (the paper's Table 2 for aircraft10) are in its gains file
+    (sim.gains), read by sim.controllers.factory.
+    """
+
+    gains: tuple = ()
+    vmax: tuple | float = 5.0
+    derivative_tau: float = 0.002  # s: a 80 Hz corner, 4x above the highest mode of aircraft10
 
     name = "pid"
 
@@ -48,16 +47,15 @@ class PIDHeaviside(Controller):
         return kinds.PID_HEAVISIDE
 
     def kernel_params(self, n_forces: int) -> np.ndarray:
-        gains = np.asarray(self.gains, dtype=float).reshape(-1, 3)
-        if gains.shape[0] == 1:
+        gains = np.asarray(self.gains, dtype=float)
+        if gains.ndim == 2 and gains.shape == (1, 3):
             gains = np.repeat(gains, n_forces, axis=0)
         if gains.shape != (n_forces, 3):
-            from .base import ControllerError
-            raise ControllerError(f"PIDHeaviside.gains: need {n_forces} rows of (Kp, Ki, Kd), got {gains.shape}")
+            raise ControllerError(f"PID gains: the model has {n_forces} force elements, so it needs {n_forces} "
+                                  f"rows of (Kp, Ki, Kd); got shape {gains.shape}")
         vmax = per_gear(self.vmax, n_forces, "PIDHeaviside.vmax")
         p = np.column_stack([gains, vmax]).ravel()
         return np.append(p, self.derivative_tau)
-
 
 
 def heaviside_voltage(fc: float, f: float, vmax: float) -> float:

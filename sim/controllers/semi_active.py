@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import kinds
-from .base import Controller, per_gear
+from .base import Controller, ControllerError, per_gear
 from .constant import PassiveOn
 
 DEFAULT_VMAX = 5.0  # V, the MR damper's full range
@@ -59,8 +59,12 @@ class SkyhookContinuous(Controller):
         return np.concatenate([per_gear(self.gain, n_forces, "gain"), per_gear(self.vmax, n_forces, "vmax")])
 
     @staticmethod
-    def bounds(n_forces=3):
+    def bounds(n_forces):
         return np.zeros(n_forces), np.full(n_forces, 2000.0)
+
+    @staticmethod
+    def vector_names(forces):
+        return [f"gain_{f}" for f in forces]
 
     def from_vector(self, v):
         return SkyhookContinuous(gain=tuple(v), vmax=self.vmax, sample_rate=self.sample_rate, v_limit=self.v_limit)
@@ -94,8 +98,12 @@ class Hybrid(Controller):
         return np.concatenate([[self.alpha], per_gear(self.gain, n_forces, "gain"), per_gear(self.vmax, n_forces, "vmax")])
 
     @staticmethod
-    def bounds(n_forces=3):
+    def bounds(n_forces):
         return np.zeros(1 + n_forces), np.concatenate([[1.0], np.full(n_forces, 2000.0)])
+
+    @staticmethod
+    def vector_names(forces):
+        return ["alpha"] + [f"gain_{f}" for f in forces]
 
     def from_vector(self, v):
         return Hybrid(alpha=float(v[0]), gain=tuple(v[1:]), vmax=self.vmax, sample_rate=self.sample_rate, v_limit=self.v_limit)
@@ -109,9 +117,12 @@ class LQRClipped(Controller):
     the kernel forms v = qd - E x_g.  Build it with :func:`design_lqr`.
     """
 
-    gains: np.ndarray = field(default_factory=lambda: np.zeros((3, 20)))
-    E: np.ndarray = field(default_factory=lambda: np.zeros((10, 3)))
+    gains: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    E: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
     vmax: tuple | float = DEFAULT_VMAX
+    #: the output scales and force weight it was designed with
+    outputs: tuple = ()
+    force_weight: float = 1e-7
     #: the model it was designed on, so that PSO can redesign it (from_vector)
     model: object = field(default=None, compare=False, repr=False)
     name = "lqr"
@@ -120,23 +131,24 @@ class LQRClipped(Controller):
         return kinds.LQR_CLIPPED
 
     def kernel_params(self, n_forces):
+        if self.gains.shape[0] != n_forces:
+            raise ControllerError(f"LQR gains were designed for {self.gains.shape[0]} force elements, "
+                                  f"the model has {n_forces}: design on this model (design_lqr)")
         return np.concatenate([per_gear(self.vmax, n_forces, "vmax"), np.ravel(self.gains), np.ravel(self.E)])
 
-    @staticmethod
-    def bounds(n_forces=3):
+    def bounds(self, n_forces):
         """log10 of each LQR output's scale (m/s^2 or rad/s^2), then log10 of the force weight."""
-        k = len(LQR_OUTPUTS)
+        k = len(self.outputs)
         return np.concatenate([np.full(k, -2.0), [-10.0]]), np.concatenate([np.full(k, 2.0), [-4.0]])
+
+    def vector_names(self, forces):
+        return [f"log10_scale_{name}" for name, _ in self.outputs] + ["log10_force_weight"]
 
     def from_vector(self, v):
         """Redesign on the same model with output scales 10^v[:-1] and force weight 10^v[-1]."""
-        scales = {name: 10.0 ** float(x) for name, x in zip(LQR_OUTPUTS, v[:-1])}
+        scales = {name: 10.0 ** float(x) for (name, _), x in zip(self.outputs, v[:-1])}
         return design_lqr(self.model, scales, force_weight=10.0 ** float(v[-1]), vmax=self.vmax,
                           sample_rate=self.sample_rate, v_limit=self.v_limit)
-
-
-#: LQR outputs and the scale that makes each one count (1/scale^2 weight).
-LQR_OUTPUTS = {"x": 1.0, "theta": 1.0, "beta": 1.0, "xp1": 1.0, "xp2": 1.0}
 
 
 def design_lqr(model, outputs: dict[str, float] | None = None, force_weight: float = 1e-7,
@@ -150,7 +162,10 @@ def design_lqr(model, outputs: dict[str, float] | None = None, force_weight: flo
     """
     import control
 
-    outputs = LQR_OUTPUTS if outputs is None else outputs
+    outputs = {name: 1.0 for name in model.roles.fitness} if outputs is None else outputs
+    unknown = sorted(set(outputs) - set(model.coordinates))
+    if unknown:
+        raise ControllerError(f"LQR outputs {unknown} are not coordinates of model '{model.name}'")
     ss = structural(model)
     n = model.n
     rows = [model.index(o) for o in outputs]
@@ -165,25 +180,8 @@ def design_lqr(model, outputs: dict[str, float] | None = None, force_weight: flo
     Q = 0.5 * (Q + Q.T) + 1e-9 * np.eye(Q.shape[0])
     R = 0.5 * (R + R.T)
     K, _, _ = control.lqr(ss.A, ss.B_force, Q, R, N)
-    return LQRClipped(gains=np.asarray(K), E=ss.E, vmax=vmax, model=model, **kw)
+    return LQRClipped(gains=np.asarray(K), E=ss.E, vmax=vmax, outputs=tuple(outputs.items()),
+                      force_weight=force_weight, model=model, **kw)
 
 
 from ..linear import structural  # noqa: E402  (after the classes: keeps the module readable top-down)
-
-
-def by_name(name: str, model=None):
-    """A law by its CLI name with default gains, or None."""
-    simple = {
-        "skyhook": SkyhookOnOff, "skyhook-onoff": SkyhookOnOff, "skyhook-continuous": SkyhookContinuous,
-        "groundhook": Groundhook, "hybrid": Hybrid,
-    }
-    if name in simple:
-        return simple[name]()
-    if name == "passive-on":
-        return PassiveOn(voltage=DEFAULT_VMAX)
-    if name == "lqr":
-        if model is None:
-            from ..parameters import load_parameters
-            model = load_parameters().numeric()
-        return design_lqr(model)
-    return None

@@ -1,0 +1,186 @@
+"""Gains files: the per-force-element settings of each voltage law, as data.
+
+A gains file (TOML, default ``params/<model>.gains.toml``) has one table per
+law; per-force-element values sit in a sub-table named after the force
+element, law-wide values in the law's table itself::
+
+    [pid]
+    derivative_tau = 0.002        # s
+    [pid.front]
+    Kp = 75000.0                  # N/m
+    Ki = 0.0                      # N/(m s)
+    Kd = 80.0                     # N s/m
+    vmax = 0.76                   # V
+
+Every law is optional; a law that has a section must name every force
+element of the model and nothing else.  ``mrgear tune`` writes files of this
+form and ``--gains FILE`` reads them back.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .errors import MrgearError
+from .parameters import PARAMS_DIR
+
+V_MAX = 5.0  # V: the MR damper's range (SPEC §5 clips every command to [0, 5] V)
+
+
+class GainsError(MrgearError, ValueError):
+    """A gains file is malformed; the message names file, law, force element and key."""
+
+
+@dataclass(frozen=True)
+class LawSchema:
+    """Keys of one law: per force element and law-wide, each (name, lower bound, upper bound or None)."""
+
+    per_force: tuple[tuple[str, float, float | None], ...] = ()
+    law_wide: tuple[tuple[str, float, float | None], ...] = ()
+    #: law-wide tables of {coordinate: value} (the LQR output scales)
+    per_coordinate: tuple[tuple[str, float, float | None], ...] = ()
+
+
+_VMAX = ("vmax", 0.0, V_MAX)
+SCHEMAS = {
+    "pid": LawSchema(per_force=(("Kp", 0.0, None), ("Ki", 0.0, None), ("Kd", 0.0, None), _VMAX),
+                     law_wide=(("derivative_tau", 1e-6, 10.0),)),
+    "fuzzy": LawSchema(law_wide=(("gain_x", 0.0, None), ("gain_v", 0.0, None))),
+    "skyhook": LawSchema(per_force=(_VMAX,)),
+    "skyhook-continuous": LawSchema(per_force=(("gain", 0.0, None), _VMAX)),
+    "groundhook": LawSchema(per_force=(_VMAX,)),
+    "hybrid": LawSchema(per_force=(("gain", 0.0, None), _VMAX), law_wide=(("alpha", 0.0, 1.0),)),
+    "passive-on": LawSchema(per_force=(("voltage", 0.0, V_MAX),)),
+    "lqr": LawSchema(per_force=(_VMAX,), law_wide=(("force_weight", 0.0, None),),
+                     per_coordinate=(("output_scales", 0.0, None),)),
+}
+
+
+@dataclass(frozen=True)
+class LawGains:
+    """One law's settings: ``per_force[force][key]``, ``law_wide[key]``, ``tables[name][coordinate]``."""
+
+    law: str
+    per_force: dict[str, dict[str, float]] = field(default_factory=dict)
+    law_wide: dict[str, float] = field(default_factory=dict)
+    tables: dict[str, dict[str, float]] = field(default_factory=dict)
+
+    def column(self, key: str, forces: tuple[str, ...]) -> tuple[float, ...]:
+        """``key`` of every force element, in the model's order."""
+        return tuple(self.per_force[f][key] for f in forces)
+
+
+@dataclass(frozen=True)
+class Gains:
+    """Every law's settings in one file (``source``) for one model's force elements."""
+
+    source: str
+    forces: tuple[str, ...]
+    laws: dict[str, LawGains] = field(default_factory=dict)
+
+    def get(self, law: str) -> LawGains | None:
+        return self.laws.get(law)
+
+
+def default_gains_file(model: str) -> Path:
+    return PARAMS_DIR / f"{model}.gains.toml"
+
+
+def _bounded(source: str, where: str, key: str, value, lower: float, upper: float | None) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise GainsError(f"{source}: [{where}] {key} = {value!r}: not a finite number")
+    if value < lower or (upper is not None and value > upper):
+        bound = f"in [{lower:g}, {upper:g}]" if upper is not None else f">= {lower:g}"
+        raise GainsError(f"{source}: [{where}] {key} = {value!r}: must be {bound}")
+    return float(value)
+
+
+def _law(source: str, law: str, table: dict, forces: tuple[str, ...], coordinates: tuple[str, ...]) -> LawGains:
+    schema = SCHEMAS[law]
+    per_keys = {k for k, *_ in schema.per_force}
+    wide = {k: b for k, *b in schema.law_wide}
+    coord_tables = {k: b for k, *b in schema.per_coordinate}
+    allowed = set(wide) | set(coord_tables) | (set(forces) if per_keys else set())
+    unknown = sorted(set(table) - allowed)
+    if unknown:
+        raise GainsError(f"{source}: [{law}] unknown key(s) {unknown}; allowed: {sorted(allowed)} "
+                         f"(force elements of the model: {list(forces)})")
+    per_force = {}
+    if per_keys:
+        missing = [f for f in forces if f not in table]
+        if missing:
+            raise GainsError(f"{source}: [{law}] missing force element(s) {missing}: give [{law}.{missing[0]}] "
+                             f"with {sorted(per_keys)}")
+        for force in forces:
+            where = f"{law}.{force}"
+            entry = table[force]
+            if not isinstance(entry, dict):
+                raise GainsError(f"{source}: [{law}] {force} must be a table [{where}]")
+            bad = sorted(set(entry) ^ per_keys)
+            if bad:
+                raise GainsError(f"{source}: [{where}] needs exactly {sorted(per_keys)}; wrong or missing: {bad}")
+            per_force[force] = {k: _bounded(source, where, k, entry[k], lo, hi) for k, lo, hi in schema.per_force}
+    law_wide = {k: _bounded(source, law, k, table[k], lo, hi) for k, (lo, hi) in wide.items() if k in table}
+    tables = {}
+    for name, (lo, hi) in coord_tables.items():
+        if name in table:
+            entries = table[name]
+            if not isinstance(entries, dict):
+                raise GainsError(f"{source}: [{law}] {name} must be a table of coordinate = value")
+            stray = sorted(set(entries) - set(coordinates))
+            if stray:
+                raise GainsError(f"{source}: [{law}.{name}] unknown coordinate(s) {stray}")
+            tables[name] = {c: _bounded(source, f"{law}.{name}", c, v, lo, hi) for c, v in entries.items()}
+            if name == "output_scales" and any(v == 0 for v in tables[name].values()):
+                raise GainsError(f"{source}: [{law}.{name}] scales must be positive")
+    return LawGains(law, per_force, law_wide, tables)
+
+
+def load_gains(path: str | Path | None, model) -> Gains:
+    """Read and check a gains file for ``model`` (a sim.model.NumericModel).
+
+    ``path`` None: ``params/<model>.gains.toml`` if it exists, else no gains
+    (every law with defaults still runs; PID asks for a file).
+    """
+    explicit = path is not None
+    path = Path(path) if explicit else default_gains_file(model.name)
+    source = str(path)
+    if not path.is_file():
+        if explicit:
+            raise GainsError(f"{source}: gains file not found")
+        return Gains(f"{source} (none)", tuple(model.forces))
+    try:
+        raw = tomllib.loads(path.read_bytes().decode("utf-8"))
+    except UnicodeDecodeError as err:
+        raise GainsError(f"{source}: not UTF-8 text (byte {err.start})") from None
+    except tomllib.TOMLDecodeError as err:
+        raise GainsError(f"{source}: not valid TOML: {err}") from None
+    unknown = sorted(set(raw) - set(SCHEMAS))
+    if unknown:
+        raise GainsError(f"{source}: unknown law(s) {unknown}; known: {sorted(SCHEMAS)}")
+    laws = {}
+    for law, table in raw.items():
+        if not isinstance(table, dict):
+            raise GainsError(f"{source}: {law} must be a table [{law}]")
+        laws[law] = _law(source, law, table, tuple(model.forces), tuple(model.coordinates))
+    return Gains(source, tuple(model.forces), laws)
+
+
+def render_gains(law: LawGains, forces: tuple[str, ...], header: str = "") -> str:
+    """TOML text of one law's settings, readable by :func:`load_gains`."""
+    lines = [f"# {line}" for line in header.splitlines()] + ([""] if header else [])
+    lines.append(f"[{_key(law.law)}]")
+    lines += [f"{k} = {float(v)!r}" for k, v in law.law_wide.items()]
+    for name, table in law.tables.items():
+        lines += ["", f"[{_key(law.law)}.{name}]"] + [f"{c} = {float(v)!r}" for c, v in table.items()]
+    for force in forces:
+        if force in law.per_force:
+            lines += ["", f"[{_key(law.law)}.{force}]"] + [f"{k} = {float(v)!r}" for k, v in law.per_force[force].items()]
+    return "\n".join(lines) + "\n"
+
+
+def _key(law: str) -> str:
+    return f'"{law}"' if "-" in law else law
