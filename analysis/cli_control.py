@@ -55,7 +55,8 @@ def cmd_freq(args) -> None:
     from .stepped_sine import tire_weights
     tire_weights(params.numeric(), args.tires)  # refuse an unknown selection before any work
     summary = freq_report.run(params, args.out, voltage=args.voltage, amplitude=args.amplitude, fmin=args.fmin,
-                              fmax=args.fmax, sine_points=args.points, progress=not args.quiet, tires=args.tires)
+                              fmax=args.fmax, sine_points=args.points, progress=not args.quiet, tires=args.tires,
+                              sine_duration=args.sine_duration)
     for a, s, t, p, m in summary["amplitude_study"]:
         print(f"X_g = {a:g} m: {s:.3g} from small-signal, {t:.3g} from structural (position {p:.2f})")
     print(f"wrote {args.out}/")
@@ -142,7 +143,11 @@ def register(sub) -> None:
     p.add_argument("--amplitude", type=positive_float, default=0.005, help="ground amplitude of the stepped sine, m (default: %(default)s)")
     p.add_argument("--fmin", type=positive_float, default=0.2, help="lowest frequency, Hz (default: %(default)s)")
     p.add_argument("--fmax", type=positive_float, default=25.0, help="highest frequency, Hz (default: %(default)s)")
-    p.add_argument("--points", type=positive_int, default=28, help="stepped-sine frequencies (default: %(default)s)")
+    p.add_argument("--points", type=positive_int, default=28,
+                   help="stepped-sine frequencies (the voltage sweep and amplitude study use at most 24) (default: %(default)s)")
+    p.add_argument("--sine-duration", type=positive_float, default=60.0,
+                   help="length of each stepped-sine run, s, at least 3; fitted over its last third, at most 8 s "
+                        "(default: %(default)s)")
     p.add_argument("--tires", default="all", metavar="all|FORCE|INPUT",
                    help="which tires the ground moves for the views-vs-stepped-sine comparison: all in phase, or "
                         "the one under a force element (e.g. rear_left) or a runway input (e.g. xg2) alone "

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
+from sim.errors import MrgearError
 from sim.parameters import ModelParameters
 
 from . import frequency as fr
@@ -116,14 +117,15 @@ def bode(params, freqs, voltage, tires, tmp: Path) -> None:
     _curve_csv(tmp / "bode.csv", freqs, curves)
 
 
-def views_vs_stepped_sine(params, freqs, sine_freqs, voltage, amplitude, tires, tmp: Path, progress) -> tuple[list, dict]:
+def views_vs_stepped_sine(params, freqs, sine_freqs, voltage, amplitude, tires, tmp: Path, progress,
+                          sine: dict) -> tuple[list, dict]:
     model = params.numeric()
     w = ssr.tire_weights(model, tires)
     st = fr.linear_system(model, fr.structural_damping(params, voltage))
     sm = fr.linear_system(model, small_signal=params, voltage=voltage)
     views = {"structural": (st, fr.response(st, freqs, w)), "small-signal": (sm, fr.response(sm, freqs, w))}
     hb, _ = fr.harmonic_balance_response(model, params, voltage, amplitude, sine_freqs, w)
-    nl = ssr.run(params, sine_freqs, amplitude, voltage, tires, progress=progress)
+    nl = ssr.run(params, sine_freqs, amplitude, voltage, tires, progress=progress, **sine)
     peak_rows, curves, settle_rows = [], {}, []
     outputs = compare_outputs(model)
     cols = 2 if len(outputs) > 1 else 1
@@ -161,7 +163,7 @@ def views_vs_stepped_sine(params, freqs, sine_freqs, voltage, amplitude, tires, 
     return peak_rows, {"stepped_sine": nl, "views": views, "settling": settle_rows}
 
 
-def amplitude_study(params, sine_freqs, voltage, amplitudes, progress) -> list[tuple]:
+def amplitude_study(params, sine_freqs, voltage, amplitudes, progress, sine: dict) -> list[tuple]:
     """Where the nonlinear reference_output response sits between the small-signal (0) and structural (1) views."""
     model = params.numeric()
     w = np.ones(len(model.inputs))
@@ -172,7 +174,7 @@ def amplitude_study(params, sine_freqs, voltage, amplitudes, progress) -> list[t
     h_sm = np.abs(fr.response(sm, sine_freqs, w)[sm.output_labels.index(ref)])
     rows = []
     for amp in amplitudes:
-        nl = np.abs(ssr.run(params, sine_freqs, amp, voltage, "all", progress=progress)[ref])
+        nl = np.abs(ssr.run(params, sine_freqs, amp, voltage, "all", progress=progress, **sine)[ref])
         rel_sm = np.max(np.abs(nl / h_sm - 1))
         rel_st = np.max(np.abs(nl / h_st - 1))
         position = np.median((np.log(nl) - np.log(h_sm)) / (np.log(h_st) - np.log(h_sm)))
@@ -180,7 +182,7 @@ def amplitude_study(params, sine_freqs, voltage, amplitudes, progress) -> list[t
     return rows
 
 
-def voltage_sweep(params, freqs, sine_freqs, voltages, amplitude, tmp: Path, progress) -> list[tuple]:
+def voltage_sweep(params, freqs, sine_freqs, voltages, amplitude, tmp: Path, progress, sine: dict) -> list[tuple]:
     model = params.numeric()
     w = np.ones(len(model.inputs))
     rows = []
@@ -193,7 +195,7 @@ def voltage_sweep(params, freqs, sine_freqs, voltages, amplitude, tmp: Path, pro
         sm = fr.linear_system(model, small_signal=params, voltage=v)
         h = np.abs(fr.response(sm, freqs, w)[sm.output_labels.index(ref)])
         axes[0].loglog(freqs, h, color=color, label=f"{v:g} V")
-        nl = np.abs(ssr.run(params, sine_freqs, amplitude, v, "all", progress=progress)[ref])
+        nl = np.abs(ssr.run(params, sine_freqs, amplitude, v, "all", progress=progress, **sine)[ref])
         axes[1].loglog(sine_freqs, nl, "o-", color=color, ms=3, label=f"{v:g} V")
         curves[f"small_signal_{v:g}V"] = h
         pk_lin = (fr.peaks(freqs, h) or [(float(freqs[np.argmax(h)]), float(h.max()))])[0]
@@ -215,7 +217,11 @@ def voltage_sweep(params, freqs, sine_freqs, voltages, amplitude, tmp: Path, pro
 
 def run(params: ModelParameters, out: Path, voltage: float = 0.0, amplitude: float = 0.005, fmin: float = 0.2,
         fmax: float = 25.0, sine_points: int = 28, voltages=(0.0, 0.5, 1.0, 2.0, 5.0), progress: bool = True,
-        tires: str = "all") -> dict:
+        tires: str = "all", sine_duration: float = 60.0) -> dict:
+    """Write ``out/``; each stepped-sine run lasts ``sine_duration`` s, fitted over its last third (at most 8 s)."""
+    if sine_duration < 3.0:
+        raise MrgearError(f"--sine-duration {sine_duration} s: a stepped-sine run needs at least 3 s")
+    sine = {"duration": sine_duration, "window_s": min(8.0, sine_duration / 3)}
     if not 0 < fmin < fmax:
         raise ValueError(f"need 0 < fmin < fmax (got {fmin}, {fmax})")
     freqs = np.logspace(np.log10(fmin), np.log10(fmax), 600)
@@ -224,11 +230,13 @@ def run(params: ModelParameters, out: Path, voltage: float = 0.0, amplitude: flo
     with atomic_output_dir(out) as tmp:
         peaks_fig20, fig20_stem = fig20(params, freqs, voltage, tmp)
         bode(params, freqs, voltage, tires, tmp)
-        peaks_views, extra = views_vs_stepped_sine(params, freqs, sine_freqs, voltage, amplitude, tires, tmp, progress)
+        peaks_views, extra = views_vs_stepped_sine(params, freqs, sine_freqs, voltage, amplitude, tires, tmp, progress,
+                                                   sine)
         # the sweep and the amplitude study look at the low modes, where the peaks move
-        resonance = np.logspace(np.log10(max(fmin, 0.5)), np.log10(min(fmax, 5.0)), 24)
-        sweep = voltage_sweep(params, freqs, resonance, voltages, amplitude, tmp, progress)
-        study = amplitude_study(params, resonance, voltage, (1e-5, 1e-4, 1e-3, 5e-3, 2e-2), progress)
+        resonance = np.logspace(np.log10(max(fmin, 0.5)), np.log10(max(min(fmax, 5.0), fmin * 1.01)),
+                                min(24, sine_points))
+        sweep = voltage_sweep(params, freqs, resonance, voltages, amplitude, tmp, progress, sine)
+        study = amplitude_study(params, resonance, voltage, (1e-5, 1e-4, 1e-3, 5e-3, 2e-2), progress, sine)
         peak_rows = peaks_fig20 + peaks_views
         write_csv(tmp / "peaks.csv", ["view", "output", "peak_hz", "peak_magnitude"], peak_rows)
         write_csv(tmp / "amplitude_study.csv", ["ground_amplitude_m", "max_rel_diff_to_small_signal",

@@ -1,0 +1,409 @@
+"""Numeric model "aircraft10_mr_seat": 10-DOF fighter jet on three MR landing gears, with an MR damper in pilot 1's seat.
+
+GENERATED FILE - DO NOT EDIT.  Regenerate with `make derive` (`mrgear derive`).
+Generator:   mrgear derive/codegen.py
+Source:      aircraft10_mr_seat.toml
+Source hash: 04f2f84c66e198745142c02a0b1eba6d780ab1c7fbbf2aab6040e82eff2a09d7
+SymPy:       1.14.0
+"""
+
+from collections.abc import Mapping
+
+import numpy as np
+
+MODEL_NAME = "aircraft10_mr_seat"
+SOURCE_SHA256 = "04f2f84c66e198745142c02a0b1eba6d780ab1c7fbbf2aab6040e82eff2a09d7"
+SYMPY_VERSION = "1.14.0"
+COORDINATES = ('xp1', 'xp2', 'xk1', 'xk2', 'x', 'theta', 'beta', 'xt1', 'xt2', 'xt3')
+COORDINATE_LABELS = ('pilot 1', 'pilot 2', 'seat 1', 'seat 2', 'bounce', 'pitch', 'roll', 'front gear', 'rear-left gear', 'rear-right gear')
+COORDINATE_UNITS = ('m', 'm', 'm', 'm', 'm', 'rad', 'rad', 'm', 'm', 'm')
+COORDINATE_ROLES = ('occupant', 'occupant', 'seat', 'seat', 'heave', 'pitch', 'roll', 'unsprung', 'unsprung', 'unsprung')
+INPUTS = ('xg1', 'xg2', 'xg3')
+INPUT_LABELS = ('front runway', 'rear-left runway', 'rear-right runway')
+INPUT_TRACKS = ('center', 'left', 'right')
+POINTS = ('seat1_attach', 'seat2_attach', 'front_attach', 'rear_left_attach', 'rear_right_attach')
+FORCES = ('front', 'rear_left', 'rear_right', 'seat1_mr')
+FORCE_LABELS = ('front MR damper', 'rear-left MR damper', 'rear-right MR damper', 'seat 1 MR damper')
+FORCE_GEARS = ('front gear', 'rear-left gear', 'rear-right gear', 'seat 1 mount')
+FORCE_INPUTS = ('xg1', 'xg2', 'xg3', None)
+#: (name, group, kind, unit) of every parameter, sorted by name.
+PARAMETERS = (
+    ('I_pitch', 'airframe', 'inertia', 'kg m^2'),
+    ('I_roll', 'airframe', 'inertia', 'kg m^2'),
+    ('M', 'airframe', 'mass', 'kg'),
+    ('a', 'geometry', 'length', 'm'),
+    ('b', 'geometry', 'length', 'm'),
+    ('ck1', 'seats', 'damping', 'N s/m'),
+    ('ck2', 'seats', 'damping', 'N s/m'),
+    ('cp1', 'pilots', 'damping', 'N s/m'),
+    ('cp2', 'pilots', 'damping', 'N s/m'),
+    ('ct1', 'tires', 'damping', 'N s/m'),
+    ('ct2', 'tires', 'damping', 'N s/m'),
+    ('ct3', 'tires', 'damping', 'N s/m'),
+    ('d', 'geometry', 'length', 'm'),
+    ('e', 'geometry', 'length', 'm'),
+    ('k', 'geometry', 'length', 'm'),
+    ('kk1', 'seats', 'stiffness', 'N/m'),
+    ('kk2', 'seats', 'stiffness', 'N/m'),
+    ('kp1', 'pilots', 'stiffness', 'N/m'),
+    ('kp2', 'pilots', 'stiffness', 'N/m'),
+    ('ks1', 'gear', 'stiffness', 'N/m'),
+    ('ks2', 'gear', 'stiffness', 'N/m'),
+    ('ks3', 'gear', 'stiffness', 'N/m'),
+    ('kt1', 'tires', 'stiffness', 'N/m'),
+    ('kt2', 'tires', 'stiffness', 'N/m'),
+    ('kt3', 'tires', 'stiffness', 'N/m'),
+    ('l', 'geometry', 'length', 'm'),
+    ('mk1', 'seats', 'mass', 'kg'),
+    ('mk2', 'seats', 'mass', 'kg'),
+    ('mp1', 'pilots', 'mass', 'kg'),
+    ('mp2', 'pilots', 'mass', 'kg'),
+    ('mt1', 'gear', 'mass', 'kg'),
+    ('mt2', 'gear', 'mass', 'kg'),
+    ('mt3', 'gear', 'mass', 'kg'),
+)
+
+
+def mass_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """Mass matrix M (n x n)."""
+    I_pitch = p["I_pitch"]
+    I_roll = p["I_roll"]
+    M = p["M"]
+    mk1 = p["mk1"]
+    mk2 = p["mk2"]
+    mp1 = p["mp1"]
+    mp2 = p["mp2"]
+    mt1 = p["mt1"]
+    mt2 = p["mt2"]
+    mt3 = p["mt3"]
+    out = np.zeros((10, 10))
+    out[0, 0] = mp1
+    out[1, 1] = mp2
+    out[2, 2] = mk1
+    out[3, 3] = mk2
+    out[4, 4] = M
+    out[5, 5] = I_pitch
+    out[6, 6] = I_roll
+    out[7, 7] = mt1
+    out[8, 8] = mt2
+    out[9, 9] = mt3
+    return out
+
+
+def damping_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """Viscous damping matrix C (n x n), MR dampers excluded."""
+    ck1 = p["ck1"]
+    ck2 = p["ck2"]
+    cp1 = p["cp1"]
+    cp2 = p["cp2"]
+    ct1 = p["ct1"]
+    ct2 = p["ct2"]
+    ct3 = p["ct3"]
+    k = p["k"]
+    l = p["l"]
+    _t0 = -cp1
+    _t1 = -cp2
+    _t2 = -ck1
+    _t3 = ck1*l
+    _t4 = -ck2
+    _t5 = ck2*k
+    _t6 = -_t3 - _t5
+    out = np.zeros((10, 10))
+    out[0, 0] = cp1
+    out[0, 2] = _t0
+    out[1, 1] = cp2
+    out[1, 3] = _t1
+    out[2, 0] = _t0
+    out[2, 2] = ck1 + cp1
+    out[2, 4] = _t2
+    out[2, 5] = _t3
+    out[3, 1] = _t1
+    out[3, 3] = ck2 + cp2
+    out[3, 4] = _t4
+    out[3, 5] = _t5
+    out[4, 2] = _t2
+    out[4, 3] = _t4
+    out[4, 4] = ck1 + ck2
+    out[4, 5] = _t6
+    out[5, 2] = _t3
+    out[5, 3] = _t5
+    out[5, 4] = _t6
+    out[5, 5] = ck1*l**2 + ck2*k**2
+    out[7, 7] = ct1
+    out[8, 8] = ct2
+    out[9, 9] = ct3
+    return out
+
+
+def stiffness_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """Stiffness matrix K (n x n)."""
+    a = p["a"]
+    b = p["b"]
+    d = p["d"]
+    e = p["e"]
+    k = p["k"]
+    kk1 = p["kk1"]
+    kk2 = p["kk2"]
+    kp1 = p["kp1"]
+    kp2 = p["kp2"]
+    ks1 = p["ks1"]
+    ks2 = p["ks2"]
+    ks3 = p["ks3"]
+    kt1 = p["kt1"]
+    kt2 = p["kt2"]
+    kt3 = p["kt3"]
+    l = p["l"]
+    _t0 = -kp1
+    _t1 = -kp2
+    _t2 = -kk1
+    _t3 = kk1*l
+    _t4 = -kk2
+    _t5 = k*kk2
+    _t6 = a*ks1
+    _t7 = b*ks2
+    _t8 = -_t7
+    _t9 = -b*ks3
+    _t10 = -_t3 - _t5 - _t6 - _t8 - _t9
+    _t11 = d*ks2
+    _t12 = -e*ks3
+    _t13 = -_t11 - _t12
+    _t14 = -ks1
+    _t15 = -ks2
+    _t16 = -ks3
+    _t17 = b**2
+    _t18 = -_t7*d + b*e*ks3
+    out = np.zeros((10, 10))
+    out[0, 0] = kp1
+    out[0, 2] = _t0
+    out[1, 1] = kp2
+    out[1, 3] = _t1
+    out[2, 0] = _t0
+    out[2, 2] = kk1 + kp1
+    out[2, 4] = _t2
+    out[2, 5] = _t3
+    out[3, 1] = _t1
+    out[3, 3] = kk2 + kp2
+    out[3, 4] = _t4
+    out[3, 5] = _t5
+    out[4, 2] = _t2
+    out[4, 3] = _t4
+    out[4, 4] = kk1 + kk2 + ks1 + ks2 + ks3
+    out[4, 5] = _t10
+    out[4, 6] = _t13
+    out[4, 7] = _t14
+    out[4, 8] = _t15
+    out[4, 9] = _t16
+    out[5, 2] = _t3
+    out[5, 3] = _t5
+    out[5, 4] = _t10
+    out[5, 5] = _t17*ks2 + _t17*ks3 + a**2*ks1 + k**2*kk2 + kk1*l**2
+    out[5, 6] = _t18
+    out[5, 7] = _t6
+    out[5, 8] = _t8
+    out[5, 9] = _t9
+    out[6, 4] = _t13
+    out[6, 5] = _t18
+    out[6, 6] = d**2*ks2 + e**2*ks3
+    out[6, 8] = _t11
+    out[6, 9] = _t12
+    out[7, 4] = _t14
+    out[7, 5] = _t6
+    out[7, 7] = ks1 + kt1
+    out[8, 4] = _t15
+    out[8, 5] = _t8
+    out[8, 6] = _t11
+    out[8, 8] = ks2 + kt2
+    out[9, 4] = _t16
+    out[9, 5] = _t9
+    out[9, 6] = _t12
+    out[9, 9] = ks3 + kt3
+    return out
+
+
+def force_input_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """B_F (n x forces): force element forces -> generalized forces."""
+    a = p["a"]
+    b = p["b"]
+    d = p["d"]
+    e = p["e"]
+    l = p["l"]
+    _t0 = -b
+    out = np.zeros((10, 4))
+    out[2, 3] = 1
+    out[4, 0] = -1
+    out[4, 1] = -1
+    out[4, 2] = -1
+    out[4, 3] = -1
+    out[5, 0] = a
+    out[5, 1] = _t0
+    out[5, 2] = _t0
+    out[5, 3] = l
+    out[6, 1] = d
+    out[6, 2] = -e
+    out[7, 0] = 1
+    out[8, 1] = 1
+    out[9, 2] = 1
+    return out
+
+
+def ground_displacement_input_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """B_g (n x inputs): runway displacement -> generalized forces."""
+    kt1 = p["kt1"]
+    kt2 = p["kt2"]
+    kt3 = p["kt3"]
+    out = np.zeros((10, 3))
+    out[7, 0] = kt1
+    out[8, 1] = kt2
+    out[9, 2] = kt3
+    return out
+
+
+def ground_velocity_input_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """B_gd (n x inputs): runway velocity -> generalized forces."""
+    ct1 = p["ct1"]
+    ct2 = p["ct2"]
+    ct3 = p["ct3"]
+    out = np.zeros((10, 3))
+    out[7, 0] = ct1
+    out[8, 1] = ct2
+    out[9, 2] = ct3
+    return out
+
+
+def point_displacement_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """P (points x n): point displacements = P q."""
+    a = p["a"]
+    b = p["b"]
+    d = p["d"]
+    e = p["e"]
+    k = p["k"]
+    l = p["l"]
+    out = np.zeros((5, 10))
+    out[0, 4] = 1
+    out[0, 5] = -l
+    out[1, 4] = 1
+    out[1, 5] = -k
+    out[2, 4] = 1
+    out[2, 5] = -a
+    out[3, 4] = 1
+    out[3, 5] = b
+    out[3, 6] = -d
+    out[4, 4] = 1
+    out[4, 5] = b
+    out[4, 6] = e
+    return out
+
+
+def stroke_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """S (forces x n): strokes s = S q (extension positive, SPEC §3)."""
+    a = p["a"]
+    b = p["b"]
+    d = p["d"]
+    e = p["e"]
+    l = p["l"]
+    out = np.zeros((4, 10))
+    out[0, 4] = 1
+    out[0, 5] = -a
+    out[0, 7] = -1
+    out[1, 4] = 1
+    out[1, 5] = b
+    out[1, 6] = -d
+    out[1, 8] = -1
+    out[2, 4] = 1
+    out[2, 5] = b
+    out[2, 6] = e
+    out[2, 9] = -1
+    out[3, 2] = -1
+    out[3, 4] = 1
+    out[3, 5] = -l
+    return out
+
+
+def top_point_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """A (forces x n): displacement of each force element's top point = A q."""
+    a = p["a"]
+    b = p["b"]
+    d = p["d"]
+    e = p["e"]
+    l = p["l"]
+    out = np.zeros((4, 10))
+    out[0, 4] = 1
+    out[0, 5] = -a
+    out[1, 4] = 1
+    out[1, 5] = b
+    out[1, 6] = -d
+    out[2, 4] = 1
+    out[2, 5] = b
+    out[2, 6] = e
+    out[3, 4] = 1
+    out[3, 5] = -l
+    return out
+
+
+def input_position_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """x (inputs x 1): longitudinal position of each runway input, m forward."""
+    a = p["a"]
+    b = p["b"]
+    _t0 = -b
+    out = np.zeros((3, 1))
+    out[0, 0] = a
+    out[1, 0] = _t0
+    out[2, 0] = _t0
+    return out
+
+
+#: M, C, K as SymPy strings (sympify them), for symbolic comparisons.
+SYMBOLIC = {
+    "mass": (
+        ('mp1', '0', '0', '0', '0', '0', '0', '0', '0', '0'),
+        ('0', 'mp2', '0', '0', '0', '0', '0', '0', '0', '0'),
+        ('0', '0', 'mk1', '0', '0', '0', '0', '0', '0', '0'),
+        ('0', '0', '0', 'mk2', '0', '0', '0', '0', '0', '0'),
+        ('0', '0', '0', '0', 'M', '0', '0', '0', '0', '0'),
+        ('0', '0', '0', '0', '0', 'I_pitch', '0', '0', '0', '0'),
+        ('0', '0', '0', '0', '0', '0', 'I_roll', '0', '0', '0'),
+        ('0', '0', '0', '0', '0', '0', '0', 'mt1', '0', '0'),
+        ('0', '0', '0', '0', '0', '0', '0', '0', 'mt2', '0'),
+        ('0', '0', '0', '0', '0', '0', '0', '0', '0', 'mt3'),
+    ),
+    "damping": (
+        ('cp1', '0', '-cp1', '0', '0', '0', '0', '0', '0', '0'),
+        ('0', 'cp2', '0', '-cp2', '0', '0', '0', '0', '0', '0'),
+        ('-cp1', '0', 'ck1 + cp1', '0', '-ck1', 'ck1*l', '0', '0', '0', '0'),
+        ('0', '-cp2', '0', 'ck2 + cp2', '-ck2', 'ck2*k', '0', '0', '0', '0'),
+        ('0', '0', '-ck1', '-ck2', 'ck1 + ck2', '-ck1*l - ck2*k', '0', '0', '0', '0'),
+        ('0', '0', 'ck1*l', 'ck2*k', '-ck1*l - ck2*k', 'ck1*l**2 + ck2*k**2', '0', '0', '0', '0'),
+        ('0', '0', '0', '0', '0', '0', '0', '0', '0', '0'),
+        ('0', '0', '0', '0', '0', '0', '0', 'ct1', '0', '0'),
+        ('0', '0', '0', '0', '0', '0', '0', '0', 'ct2', '0'),
+        ('0', '0', '0', '0', '0', '0', '0', '0', '0', 'ct3'),
+    ),
+    "stiffness": (
+        ('kp1', '0', '-kp1', '0', '0', '0', '0', '0', '0', '0'),
+        ('0', 'kp2', '0', '-kp2', '0', '0', '0', '0', '0', '0'),
+        ('-kp1', '0', 'kk1 + kp1', '0', '-kk1', 'kk1*l', '0', '0', '0', '0'),
+        ('0', '-kp2', '0', 'kk2 + kp2', '-kk2', 'k*kk2', '0', '0', '0', '0'),
+        ('0', '0', '-kk1', '-kk2', 'kk1 + kk2 + ks1 + ks2 + ks3', '-a*ks1 + b*ks2 + b*ks3 - k*kk2 - kk1*l', '-d*ks2 + e*ks3', '-ks1', '-ks2', '-ks3'),
+        ('0', '0', 'kk1*l', 'k*kk2', '-a*ks1 + b*ks2 + b*ks3 - k*kk2 - kk1*l', 'a**2*ks1 + b**2*ks2 + b**2*ks3 + k**2*kk2 + kk1*l**2', '-b*d*ks2 + b*e*ks3', 'a*ks1', '-b*ks2', '-b*ks3'),
+        ('0', '0', '0', '0', '-d*ks2 + e*ks3', '-b*d*ks2 + b*e*ks3', 'd**2*ks2 + e**2*ks3', '0', 'd*ks2', '-e*ks3'),
+        ('0', '0', '0', '0', '-ks1', 'a*ks1', '0', 'ks1 + kt1', '0', '0'),
+        ('0', '0', '0', '0', '-ks2', '-b*ks2', 'd*ks2', '0', 'ks2 + kt2', '0'),
+        ('0', '0', '0', '0', '-ks3', '-b*ks3', '-e*ks3', '0', '0', 'ks3 + kt3'),
+    ),
+}
+
+
+def matrices(p: Mapping[str, float]) -> dict[str, np.ndarray]:
+    """All matrices above, keyed by function name without "_matrix"."""
+    return {
+        "mass": mass_matrix(p),
+        "damping": damping_matrix(p),
+        "stiffness": stiffness_matrix(p),
+        "force_input": force_input_matrix(p),
+        "ground_displacement_input": ground_displacement_input_matrix(p),
+        "ground_velocity_input": ground_velocity_input_matrix(p),
+        "point_displacement": point_displacement_matrix(p),
+        "stroke": stroke_matrix(p),
+        "top_point": top_point_matrix(p),
+        "input_position": input_position_matrix(p),
+    }
