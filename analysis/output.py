@@ -41,8 +41,19 @@ def _fmt(value):
     return value
 
 
+def finite_or_none(data):
+    """``data`` with every NaN or infinite float as None: JSON has no NaN, and a result never holds one."""
+    if isinstance(data, dict):
+        return {k: finite_or_none(v) for k, v in data.items()}
+    if isinstance(data, (list, tuple)):
+        return [finite_or_none(v) for v in data]
+    if isinstance(data, (float, np.floating)):
+        return float(data) if np.isfinite(data) else None
+    return data
+
+
 def write_json(path: Path, data) -> None:
-    path.write_text(json.dumps(data, indent=2, sort_keys=True, default=float) + "\n")
+    path.write_text(json.dumps(finite_or_none(data), indent=2, sort_keys=True, default=float, allow_nan=False) + "\n")
 
 
 def markdown_table(header: Sequence[str], rows) -> str:

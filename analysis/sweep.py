@@ -123,12 +123,7 @@ def _chunks(cases: list[SweepCase]) -> list[list[SweepCase]]:
 def execute(cases, setup: SweepSetup, scheduler: str | None = None, ledger: Path | None = None,
             progress: bool = True) -> list[dict]:
     """Run every case not yet in the ledger; return all rows in case order."""
-    done: dict[str, dict] = {}
-    if ledger is not None and ledger.is_file():
-        for line in ledger.read_text().splitlines():
-            if line.strip():
-                row = json.loads(line)
-                done[SweepCase.of_row(row).key] = row
+    done = read_ledger(ledger) if ledger is not None else {}
     todo = [c for c in cases if c.key not in done]
     chunks = _chunks(todo)
     bar = tqdm(total=len(cases), initial=len(cases) - len(todo), desc="sweep", disable=None if progress else True, unit="run")
@@ -147,7 +142,11 @@ def execute(cases, setup: SweepSetup, scheduler: str | None = None, ledger: Path
     else:
         from dask.distributed import Client, as_completed
 
-        with Client(scheduler) as client:
+        try:
+            client = Client(scheduler, timeout=10)
+        except (OSError, TimeoutError, ValueError) as err:
+            raise MrgearError(f"--scheduler {scheduler}: no Dask scheduler answers there ({_one_line(err)})") from None
+        with client:
             futures = [client.submit(run_chunk, chunk, setup, pure=False) for chunk in chunks]
             for future in as_completed(futures):
                 record(future.result())
@@ -155,9 +154,50 @@ def execute(cases, setup: SweepSetup, scheduler: str | None = None, ledger: Path
     return [done[c.key] for c in cases]
 
 
-def _config_hash(cases, setup: SweepSetup) -> str:
-    text = json.dumps([[c.key for c in cases], asdict(setup)])
-    return hashlib.sha256(text.encode()).hexdigest()[:12]
+def _one_line(err: Exception) -> str:
+    return " ".join(str(err).split())[:200]
+
+
+def _file_hash(path: str | None) -> str:
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest() if path and Path(path).is_file() else ""
+
+
+def _code_hash() -> str:
+    """The simulation code a row was computed with (sim/, and this module)."""
+    h = hashlib.sha256()
+    for path in sorted(Path(__file__).resolve().parent.parent.joinpath("sim").rglob("*.py")) + [Path(__file__)]:
+        h.update(path.read_bytes())
+    return h.hexdigest()
+
+
+def _config_hash(cases, setup: SweepSetup, model_sha: str) -> str:
+    """Hash of everything that decides the runs: cases, model, parameter and gains *contents*, options, code."""
+    text = json.dumps([[c.key for c in cases], setup.model, model_sha, _file_hash(setup.params_path),
+                       _file_hash(setup.gains_path), setup.duration, _code_hash()])
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def read_ledger(ledger: Path) -> dict[str, dict]:
+    """Rows of finished cases by key; a torn last line (a killed write) is dropped, not fatal."""
+    done: dict[str, dict] = {}
+    if not ledger.is_file():
+        return done
+    lines = ledger.read_text().splitlines()
+    good = []
+    for number, line in enumerate(lines, 1):
+        if not line.strip():
+            continue
+        try:
+            row = json.loads(line)
+            key = SweepCase.of_row(row).key
+        except (ValueError, KeyError, TypeError):
+            if number == len(lines):  # the write that was cut off
+                ledger.write_text("".join(g + "\n" for g in good))
+                break
+            raise MrgearError(f"{ledger}: line {number} is not a sweep row; remove the file to start over") from None
+        done[key] = row
+        good.append(line)
+    return done
 
 
 def summarise(rows: list[dict], comfort_signal: str, reference_acc: str) -> list[tuple]:
@@ -204,14 +244,19 @@ def run(out: Path, params: ModelParameters, controllers, speeds, classes, seeds:
     out = Path(out)
     model = params.numeric()
     if not model.roles.comfort:
-        from sim.errors import MrgearError
         raise MrgearError(f"model '{model.name}' has no coordinate to rate for comfort (role occupant, seat or heave)")
     comfort_signal, reference_acc = model.roles.comfort[0], rms_signals(model)[0]
     setup = SweepSetup(model.name, params.source, None if gains_path is None else str(gains_path), duration,
                        os.environ.get("MRGEAR_GENERATED_DIR"))
     cases = make_cases(controllers, speeds, classes, seeds, variations)
     out.parent.mkdir(parents=True, exist_ok=True)
-    ledger = out.parent / f".{out.name}.ledger-{_config_hash(cases, setup)}.jsonl"
+    ledger = out.parent / f".{out.name}.ledger-{_config_hash(cases, setup, model.source_sha256)}.jsonl"
+    others = [p for p in out.parent.glob(f".{out.name}.ledger-*.jsonl") if p != ledger]
+    if others:
+        import sys
+        print(f"mrgear sweep: note: {len(others)} unfinished sweep(s) of other settings (model, parameters, gains, "
+              f"cases, options or code) beside {out}; their rows are not reused: {', '.join(p.name for p in others)}",
+              file=sys.stderr)
     rows = execute(cases, setup, scheduler, ledger, progress)
     summary = summarise(rows, comfort_signal, reference_acc)
     with atomic_output_dir(out) as tmp:

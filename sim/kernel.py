@@ -34,8 +34,11 @@ from .controllers.kinds import (CONSTANT, FUZZY, GROUNDHOOK, HYBRID, LQR_CLIPPED
                                SKYHOOK_ON_OFF)
 from .mr_damper import ETA, bouc_wen, bouc_wen_dzdz, bouc_wen_step_rates, z_saturation
 
-# Status codes returned by a run.
+# Status codes returned by a run: OK, or the step at which it stopped with the index of
+# the state that is not finite, or one of these causes in place of the index.
 OK = -1
+CAUSE_SUBSTEP_CAP = -2     # keeping the accuracy would need more than MAX_SUBSTEPS sub-steps
+CAUSE_NONFINITE_RATE = -3  # a rate (Bouc-Wen growth or stiffness) is not a finite number
 
 # Sub-stepping: a step is split so that the growth rate of a reversing Bouc-Wen
 # z (the growth of sim.mr_damper.bouc_wen_step_rates) stays below this many e-folds per (sub)step.
@@ -440,7 +443,12 @@ def run_one(g_rows, g_cols, g_vals, n, nf, ng, S, A_top, damper_p, scaling, xg_g
             # the part of the stiffness the step-start linearisation does not capture
             need = max(need, grow * dt / MAX_GROWTH_PER_STEP, stiff * dt / MAX_STIFFNESS_PER_STEP,
                        (stiff + lams[i]) * dt / MAX_UNCAPTURED_PER_STEP)
-        subs = min(int(np.ceil(need)), MAX_SUBSTEPS)
+        # A step the kernel cannot take at its accuracy stops the run: never a frozen state.
+        if not np.isfinite(need):
+            return k, CAUSE_NONFINITE_RATE
+        if need > MAX_SUBSTEPS:
+            return k, CAUSE_SUBSTEP_CAP
+        subs = int(np.ceil(need))
         if subs == 1:
             _advance(x, dt, xg_grid[j2], xgd_grid[j2], xg_grid[j2 + 1], xgd_grid[j2 + 1], xg_grid[j2 + 2],
                      xgd_grid[j2 + 2], True, vcmd, n, nf, ng, g_rows, g_cols, g_vals, s_rows, s_cols, s_vals,

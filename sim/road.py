@@ -109,6 +109,10 @@ class Runway:
 
     tires: tuple[TireProfile, ...]
 
+    def max_frequency(self) -> float:
+        """Highest frequency of a sine component, Hz."""
+        return max((c.frequency for p in self.tires for c in p.components if isinstance(c, Sine)), default=0.0)
+
     def displacement(self, t) -> np.ndarray:
         """Ground displacements, shape (len(t), tires), m."""
         t = np.atleast_1d(np.asarray(t, dtype=float))
@@ -256,6 +260,23 @@ class SpatialRunway:
     start: float = 0.0
     roughness: Roughness | None = None
     events: tuple[Event, ...] = ()
+    #: s: the roughness fades in over this time (raised cosine), so that a run that starts
+    #: at rest at the static equilibrium meets no step in the ground at t = 0
+    ramp_in: float = 1.0
+
+    def _ramp(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Weight w(t) of the roughness and its rate w'(t)."""
+        if self.ramp_in <= 0:
+            return np.ones_like(t), np.zeros_like(t)
+        u = np.clip(t / self.ramp_in, 0.0, 1.0)
+        inside = (t > 0) & (t < self.ramp_in)
+        return 0.5 * (1 - np.cos(np.pi * u)), np.where(inside, 0.5 * np.pi / self.ramp_in * np.sin(np.pi * u), 0.0)
+
+    def max_frequency(self) -> float:
+        """Highest temporal frequency of the ground input, Hz (shortest wavelength at the highest speed)."""
+        if self.roughness is None:
+            return 0.0
+        return self.roughness.n_max * abs(self.speed)
 
     def _profile(self, t: np.ndarray, kind: str) -> np.ndarray:
         t = np.atleast_1d(np.asarray(t, dtype=float))
@@ -266,16 +287,19 @@ class SpatialRunway:
             s = nose - offset
             h = np.zeros_like(s)
             dh = np.zeros_like(s)
+            rate = np.zeros_like(s)  # d/dt of the ground beyond slope x speed (the ramp-in)
             if self.roughness is not None:
                 rh, rdh = self.roughness.height_and_slope(s, track)
-                h += rh
-                dh += rdh
+                w, dw = self._ramp(t)
+                h += w * rh
+                dh += w * rdh
+                rate += dw * rh
             for ev in self.events:
                 if ev.track in ("both", track):
                     eh, edh = ev.height_and_slope(s)
                     h += eh
                     dh += edh
-            out[:, i] = h if kind == "displacement" else dh * v
+            out[:, i] = h if kind == "displacement" else dh * v + rate
         return out
 
     def displacement(self, t) -> np.ndarray:
@@ -390,7 +414,8 @@ def _component(source, where, c):
 
 def _spatial_runway(source, raw, layout: TireLayout, speed, accel):
     rw = raw["runway"]
-    _only(source, "runway", rw, {"type", "class", "seed", "nose_track", "start", "components", "n_min", "n_max"})
+    _only(source, "runway", rw, {"type", "class", "seed", "nose_track", "start", "components", "n_min", "n_max",
+                                 "ramp_in"})
     nose_track = rw.get("nose_track", "left")
     if nose_track not in TRACKS:
         raise ScenarioError(f"{source}: [runway] nose_track = {nose_track!r}: must be 'left' or 'right'")
@@ -422,7 +447,8 @@ def _spatial_runway(source, raw, layout: TireLayout, speed, accel):
                             _num(source, where, "length", ev, positive=True),
                             _num(source, where, size_key, ev, positive=kind == "pothole"), track))
     runway = SpatialRunway(layout.offsets, layout.spatial_tracks(nose_track), speed, accel,
-                           _num(source, "runway", "start", rw, default=0.0), roughness, tuple(events))
+                           _num(source, "runway", "start", rw, default=0.0), roughness, tuple(events),
+                           _num(source, "runway", "ramp_in", rw, nonnegative=True, default=1.0))
     return runway, {"wheelbase_delay_s": max(layout.offsets, default=0.0) / speed}
 
 
@@ -479,4 +505,21 @@ def load_scenario(path: str | Path | None, model) -> Scenario:
             _only(source, f"tire {i + 1}", tire, {"components"})
             profiles.append(TireProfile(tuple(_component(source, f"tire {i + 1}", c) for c in tire.get("components", []))))
         runway, notes = Runway(tuple(profiles)), {}
+    _check_reached(source, runway, duration)
     return Scenario(name, runway, duration, speed, source, notes)
+
+
+def _check_reached(source: str, runway, duration: float) -> None:
+    """Refuse a runway feature the run never reaches (it would be an all-quiet run that looks fine)."""
+    if isinstance(runway, Runway):
+        for i, tire in enumerate(runway.tires):
+            for c in tire.components:
+                if c.onset >= duration:
+                    raise ScenarioError(f"{source}: [tire {i + 1}] onset = {c.onset:g} s is not before the end of "
+                                        f"the run (duration = {duration:g} s)")
+        return
+    reach = runway.start + runway.speed * duration + 0.5 * runway.acceleration * duration ** 2
+    for i, ev in enumerate(runway.events):
+        if ev.position >= reach:
+            raise ScenarioError(f"{source}: [event {i + 1}] position = {ev.position:g} m is beyond where the leading "
+                                f"tire gets in {duration:g} s ({reach:g} m)")

@@ -10,6 +10,7 @@ over the cores, and returns their metrics.  Results are sampled at
 from __future__ import annotations
 
 import json
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Sequence
@@ -90,7 +91,7 @@ class SimulationResult:
         with atomic_output_dir(out) as tmp:
             np.savetxt(tmp / "signals.csv", np.column_stack([self.t, self.data]), delimiter=",",
                        header=header, comments="", fmt="%.9g")
-            (tmp / "metrics.json").write_text(json.dumps(meta, indent=2, sort_keys=True) + "\n")
+            (tmp / "metrics.json").write_text(json.dumps(meta, indent=2, sort_keys=True, allow_nan=False) + "\n")
         return out
 
 
@@ -133,6 +134,30 @@ def kernel_model(param_sets: Sequence[ModelParameters]) -> tuple[NumericModel, K
     )
 
 
+#: steps per cycle of the fastest ground input below which a run is refused (aliasing, RK4 accuracy)
+MIN_STEPS_PER_CYCLE = 8  # the ground is sampled at every half step, so 16 samples per cycle
+#: fraction of the machine's memory a run may plan to use
+MEMORY_FRACTION = 0.5
+
+
+def _check_resolved(scenarios, dt: float) -> None:
+    f = max((s.runway.max_frequency() for s in scenarios), default=0.0)
+    if f * dt * MIN_STEPS_PER_CYCLE > 1:
+        raise MrgearError(f"the runway has content up to {f:g} Hz, which a step of dt = {dt:g} s cannot follow "
+                          f"(fewer than {MIN_STEPS_PER_CYCLE} steps per cycle): use --dt {1 / (f * MIN_STEPS_PER_CYCLE):.2g} "
+                          "or less (or, for an ISO 8608 runway, a lower n_max)")
+
+
+def _check_memory(n_bytes: float, what: str) -> None:
+    try:
+        total = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError, AttributeError):
+        return
+    if n_bytes > MEMORY_FRACTION * total:
+        raise MrgearError(f"{what} needs {n_bytes / 2 ** 30:.1f} GiB of memory, more than half of this machine's "
+                          f"{total / 2 ** 30:.1f} GiB: shorten the scenario's duration or use fewer runs")
+
+
 def _steps(duration: float, dt: float, record_rate: float) -> tuple[int, int]:
     n_steps = int(round(duration / dt))
     rec_every = int(round(1.0 / (record_rate * dt)))
@@ -163,9 +188,15 @@ def controller_parameters(controller: Controller, km: "KernelModel", runs: int =
 
 
 def _raise_diverged(model: NumericModel, step: int, index: int, dt: float, label: str) -> None:
-    raise SimulationDiverged(
-        f"{label}: run diverged at t = {step * dt:.4f} s: state '{state_names(model)[index]}' is not finite "
-        f"(try a smaller step than dt = {dt:g} s, or check the parameters); nothing was saved")
+    if index == kernel.CAUSE_SUBSTEP_CAP:
+        cause = (f"keeping the accuracy would need more than {kernel.MAX_SUBSTEPS} sub-steps of dt = {dt:g} s "
+                 "(a damper's Bouc-Wen state reverses too fast: check for extreme parameters or runway amplitudes)")
+    elif index == kernel.CAUSE_NONFINITE_RATE:
+        cause = "a damper's Bouc-Wen rate is not a finite number (check for extreme parameters or runway amplitudes)"
+    else:
+        cause = (f"state '{state_names(model)[index]}' is not finite (try a smaller step than dt = {dt:g} s, or "
+                 "check the parameters)")
+    raise SimulationDiverged(f"{label}: run diverged at t = {step * dt:.4f} s: {cause}; nothing was saved")
 
 
 def simulate(params: ModelParameters, scenario: Scenario, controller: Controller | None = None,
@@ -190,6 +221,9 @@ def simulate(params: ModelParameters, scenario: Scenario, controller: Controller
         raise MrgearError(f"unknown solver '{solver}' (fast, reference)")
     model, km = kernel_model([params])
     n_steps, rec_every = _steps(scenario.duration, dt, record_rate)
+    _check_resolved([scenario], dt)
+    _check_memory(8.0 * ((2 * n_steps + 1) * 2 * km.ng + (n_steps // rec_every + 1) * (len(signal_names(model)) + 1) * 2),
+                  f"a {scenario.duration:g} s run at dt = {dt:g} s")
     xg, xgd = scenario.runway.sample(dt, n_steps)
     cparams = controller_parameters(controller, km)
     names = signal_names(model)
@@ -252,6 +286,11 @@ def simulate_batch(param_sets: Sequence[ModelParameters], scenarios: Sequence[Sc
         raise MrgearError(f"simulate_batch: {len(param_sets)} parameter sets for {runs} runs")
     model, km = kernel_model(sets)
     n_steps, rec_every = _steps(scenarios[0].duration, dt, record_rate)
+    _check_resolved(scenarios, dt)
+    nrec_planned = n_steps // rec_every + 1
+    _check_memory(8.0 * (len(scenarios) * (2 * n_steps + 1) * 2 * km.ng
+                         + (runs * nrec_planned * len(signal_names(model)) if record else 0)),
+                  f"a batch of {runs} runs of {scenarios[0].duration:g} s at dt = {dt:g} s")
     grids = [s.runway.sample(dt, n_steps) for s in scenarios]
     xg = np.ascontiguousarray(np.array([g[0] for g in grids]))
     xgd = np.ascontiguousarray(np.array([g[1] for g in grids]))

@@ -1,11 +1,13 @@
 """The symbolic model generator: equations, matrices, generality, determinism."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 import sympy as sp
 
 from derive.codegen import generate, generated_paths, render_module, source_hash, stale_models
-from derive.description import ModelDescriptionError, load_model
+from derive.description import ModelDescriptionError, load_model, shipped_models
 from derive.lagrange import derive
 from sim.parameters import load_parameters
 
@@ -114,7 +116,7 @@ def test_generated_code_is_fresh():
     assert stale_models() == [], "generated/ is stale: run `make derive`"
 
 
-@pytest.mark.parametrize("name", ["aircraft10", "quarter_car"])
+@pytest.mark.parametrize("name", ["aircraft10", "quarter_car", "aircraft10_mr_seat"])
 def test_generation_is_deterministic_and_matches_committed(tmp_path, name):
     written = generate(name, tmp_path)
     assert len(written) == 2
@@ -125,8 +127,8 @@ def test_generation_is_deterministic_and_matches_committed(tmp_path, name):
 
 
 def test_stale_module_is_detected(tmp_path):
-    generate("quarter_car", tmp_path)
-    generate("aircraft10", tmp_path)
+    for name in shipped_models():
+        generate(name, tmp_path)
     assert stale_models(tmp_path) == []
     module = tmp_path / "quarter_car.py"
     module.write_text(module.read_text().replace(source_hash(load_model("quarter_car")), "0" * 64))
@@ -145,3 +147,87 @@ def test_bad_model_description_is_reported(tmp_path):
     bad.write_text(load_model("quarter_car").source.read_text().replace('between = ["zs", "zu"]', 'between = ["zs", "nowhere"]', 1))
     with pytest.raises(ModelDescriptionError, match=r"\[\[spring\]\] .suspension.: unknown endpoint\(s\) \[.nowhere.\]"):
         load_model(bad)
+
+
+def _edited(tmp_path, old, new, count=1):
+    text = load_model("quarter_car").source.read_text()
+    assert old in text
+    path = tmp_path / "edited.toml"
+    path.write_text(text.replace(old, new, count))
+    return path
+
+
+@pytest.mark.parametrize("old,new,message", [
+    ('stiffness = "ks"', 'stifness = "ks"', r"\[\[spring\]\] 'suspension': missing key\(s\) \['stiffness'\]"),
+    ('stiffness = "ks"', 'stiffness = "ks"\ncubic = "1e9"', r"\[\[spring\]\] 'suspension': unknown key\(s\) \['cubic'\]"),
+    ('name = "quarter_car"', 'name = "quarter_car"\nversion = "2"', r"\[model\]: unknown key\(s\) \['version'\]"),
+    ('role = "heave"', 'role = "bouncy"', r"\[\[coordinate\]\] 'zs': role = 'bouncy': must be one of"),
+    ('[[force]]\nname = "mr"', '[[force]]\nname = "mr"\ninput = "runway"', r"input = 'runway' is not a declared"),
+    ('[[coordinate]]\nname = "zs"', '[[coordinate]]\nname = "import"', r"name 'import' must be a Python-style identifier"),
+])
+def test_every_table_refuses_unknown_or_bad_keys(tmp_path, old, new, message):
+    path = _edited(tmp_path, old, new)
+    with pytest.raises(ModelDescriptionError, match=message) as info:
+        load_model(path)
+    assert str(path) in str(info.value)
+
+
+@pytest.mark.parametrize("expr,message", [
+    ("zs*zu", r"not linear in the coordinates: term zs\*zu"),
+    ("sin(zs)", r"not linear in the coordinates: term sin\(zs\)"),
+    ("zs**2 + zs", r"not linear in the coordinates: term zs\*\*2"),
+    ("zs + 0.1", r"constant offset 0.1"),
+    ("zs + ks", r"constant offset ks"),
+])
+def test_nonlinear_points_and_offsets_are_refused(tmp_path, expr, message):
+    text = load_model("quarter_car").source.read_text() + f'\n[[point]]\nname = "probe"\nexpr = "{expr}"\n'
+    path = tmp_path / "p.toml"
+    path.write_text(text)
+    with pytest.raises(ModelDescriptionError, match=r"\[\[point\]\] 'probe': expr = .*" + message):
+        load_model(path)
+
+
+@pytest.mark.parametrize("attack", [
+    "__import__('os').system('touch /tmp/pwned') or zs",
+    "zs.__class__",
+    "(lambda: zs)()",
+    "[q for q in (zs,)][0]",
+    "globals()",
+    "open('/etc/passwd')",
+    "zs if zs else zu",
+    "'zs'",
+    "zs[0]",
+    "{}.get('zs')",
+    "zs; zu",
+])
+def test_expressions_are_data_not_code(tmp_path, attack):
+    """Attributes, imports, calls, lambdas, comprehensions: refused before SymPy sees them, naming the element."""
+    from derive.expressions import ExpressionError, parse
+    import sympy as sp
+
+    with pytest.raises(ExpressionError):
+        parse(attack, {"zs": sp.Symbol("zs"), "zu": sp.Symbol("zu")})
+    text = load_model("quarter_car").source.read_text() + f'\n[[point]]\nname = "probe"\nexpr = "{attack}"\n'
+    path = tmp_path / "p.toml"
+    path.write_text(text)
+    with pytest.raises(ModelDescriptionError, match=r"\[\[point\]\] 'probe'"):
+        load_model(path)
+    assert not Path("/tmp/pwned").exists()
+
+
+def test_whitelisted_expression_parses_exactly():
+    from derive.expressions import parse
+    import sympy as sp
+
+    x, t, b = sp.symbols("x theta b")
+    assert parse("x + b*theta - 2**-1*(x)", {"x": x, "theta": t, "b": b}) == x / 2 + b * t
+    assert parse("sqrt(b)", {"b": b}) == sp.sqrt(b)
+
+
+def test_derive_is_a_hash_check_when_fresh(tmp_path):
+    import time
+
+    generate("aircraft10", tmp_path)
+    t0 = time.perf_counter()
+    assert generate("aircraft10", tmp_path) == []
+    assert time.perf_counter() - t0 < 0.5  # no SymPy derivation: the hash decides

@@ -95,3 +95,14 @@ def test_reference_refuses_sampled_controllers(params, scenario):
     from sim.errors import MrgearError
     with pytest.raises(MrgearError, match="constant-voltage laws only"):
         simulate(params, scenario, PIDHeaviside(gains=((1.0, 0.0, 0.0),)), solver="reference")
+
+
+@pytest.mark.parametrize("case", ["amplitude", "stiffness", "mass"])
+def test_a_run_that_cannot_keep_its_accuracy_stops_as_diverged(params, case):
+    """Extreme inputs once froze the state and 'succeeded'; now the kernel stops and says when and why."""
+    from sim.road import Sine
+    amplitude = 1e30 if case == "amplitude" else 0.005
+    runway = Runway(tuple(TireProfile((Sine(amplitude, 2.0, 0.1),)) for _ in range(3)))
+    p = {"amplitude": params, "stiffness": params.with_values(ks1=1e30), "mass": params.with_values(mt2=1e-30)}[case]
+    with pytest.raises(SimulationDiverged, match=r"diverged at t = \d+\.\d+ s: .*(sub-steps|not a finite|not finite)"):
+        simulate(p, Scenario("extreme", runway, 1.0, 10.0), Passive())

@@ -54,3 +54,23 @@ def test_sweep_writes_tables_and_figure(tmp_path, params):
     assert (tmp_path / "out" / "summary.csv").read_text().count("\n") == 1 + 4
     assert all(r["xp1_wk_weighted_rms"] > 0 for r in rows)
     assert not list(tmp_path.glob(".out.ledger-*"))  # the ledger goes once the sweep is complete
+
+
+def test_ledger_survives_a_torn_line_and_is_keyed_by_content(tmp_path, params):
+    out = tmp_path / "out"
+    cases = sweep.make_cases(["passive"], [8.0], ["A"], 2)
+    setup = sweep.SweepSetup("aircraft10", params.source, None, 2.0)
+    ledger = tmp_path / "ledger.jsonl"
+    first = sweep.execute(cases[:1], setup, ledger=ledger, progress=False)
+    with open(ledger, "a") as fh:
+        fh.write('{"controller": "passive", "spe')  # killed mid-write
+    rows = sweep.execute(cases, setup, ledger=ledger, progress=False)
+    assert rows[0] == first[0] and len(ledger.read_text().splitlines()) == 2
+    edited = tmp_path / "p.toml"
+    edited.write_text(open(params.source).read().replace("M = 22000.0", "M = 23000.0"))
+    same_path_other_content = sweep.SweepSetup("aircraft10", str(edited), None, 2.0)
+    a = sweep._config_hash(cases, setup, "x")
+    b = sweep._config_hash(cases, same_path_other_content, "x")
+    edited.write_text(open(params.source).read())
+    c = sweep._config_hash(cases, sweep.SweepSetup("aircraft10", str(edited), None, 2.0), "x")
+    assert a != b and a == c  # the content decides, not the path
