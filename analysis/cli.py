@@ -15,6 +15,13 @@ from .cli_sim import add_model_args
 RESULTS = Path("results")
 
 
+class OneLineParser(argparse.ArgumentParser):
+    """argparse, but a usage error is one line, `mrgear <command>: error: ...` (exit 2), like every other error."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {' '.join(message.split())} (see {self.prog} --help)\n")
+
+
 def cmd_derive(args) -> None:
     from derive.codegen import generate, stale_models
     from derive.description import shipped_models
@@ -47,7 +54,7 @@ def cmd_modal(args) -> None:
 def build_parser() -> argparse.ArgumentParser:
     from .cli_sim import finite_float
 
-    parser = argparse.ArgumentParser(
+    parser = OneLineParser(
         prog="mrgear",
         description="Semi-active (MR damper) aircraft landing gear: derive models, analyse, simulate, control.",
     )

@@ -6,7 +6,7 @@ from pathlib import Path
 
 from sim.errors import MrgearError
 
-from .cli_sim import (RESULTS, add_model_args, build_controllers, load_case, load_gains, load_model_params, name_list,
+from .cli_sim import (RESULTS, at_least_two, add_model_args, build_controllers, load_case, load_gains, load_model_params, name_list,
                       parse_floats, positive_float, positive_int)
 
 TUNABLE = ["pid", "skyhook-continuous", "hybrid", "lqr"]
@@ -125,7 +125,7 @@ def register(sub) -> None:
                                    "gains.toml, which --gains of simulate, compare and sweep reads back.")
     add_model_args(p, gains=True)
     p.add_argument("--scenario", type=Path, default=None, help="scenario TOML (default: scenarios/paper.toml)")
-    p.add_argument("--particles", type=positive_int, default=30, help="swarm size, at least 2 (default: %(default)s)")
+    p.add_argument("--particles", type=at_least_two, default=30, help="swarm size, at least 2 (default: %(default)s)")
     p.add_argument("--iterations", type=positive_int, default=50, help="PSO iterations (default: %(default)s)")
     p.add_argument("--seed", type=int, default=0, help="random seed; same seed, same gains (default: %(default)s)")
     p.add_argument("--law", default="pid", choices=TUNABLE,

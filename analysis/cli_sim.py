@@ -53,6 +53,13 @@ def positive_int(text: str) -> int:
     return value
 
 
+def at_least_two(text: str) -> int:
+    value = positive_int(text)
+    if value < 2:
+        raise argparse.ArgumentTypeError(f"expected an integer of at least 2, got {value}")
+    return value
+
+
 def name_list(text: str) -> list[str]:
     """Comma-separated names, at least one."""
     names = [n.strip() for n in text.split(",") if n.strip()]

@@ -20,6 +20,7 @@ import numpy as np
 import scipy.linalg
 import sympy as sp
 
+from sim.errors import MrgearError
 from sim.model import NumericModel
 from sim.parameters import ModelParameters
 
@@ -65,7 +66,8 @@ def natural_frequencies(model: NumericModel, K: np.ndarray | None = None) -> Mod
     K = model.K if K is None else K
     w2, shapes = scipy.linalg.eigh(K, model.M)
     if w2.min() < -1e-9 * abs(w2).max():
-        raise ValueError(f"stiffness matrix is not positive semi-definite (eigenvalue {w2.min():.3g})")
+        raise MrgearError(f"model '{model.name}': the stiffness matrix is not positive semi-definite (eigenvalue "
+                          f"{w2.min():.3g}): check the signs of the parameters")
     omega = np.sqrt(np.clip(w2, 0.0, None))
     # Fix each shape's sign so that output is deterministic: largest entry positive.
     shapes = shapes * np.sign(shapes[np.argmax(abs(shapes), axis=0), range(shapes.shape[1])])

@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 from tqdm.auto import tqdm
 
+from sim.errors import MrgearError
 from sim.parameters import ModelParameters, load_parameters
 from sim.road import Roughness, Scenario, SpatialRunway, TireLayout
 from sim.simulate import DEFAULT_RECORD_RATE, simulate_batch
@@ -143,7 +144,7 @@ def execute(cases, setup: SweepSetup, scheduler: str | None = None, ledger: Path
         from dask.distributed import Client, as_completed
 
         try:
-            client = Client(scheduler, timeout=10)
+            client = Client(scheduler, timeout=5)
         except (OSError, TimeoutError, ValueError) as err:
             raise MrgearError(f"--scheduler {scheduler}: no Dask scheduler answers there ({_one_line(err)})") from None
         with client:
