@@ -20,12 +20,12 @@ form and ``--gains FILE`` reads them back.
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from .errors import MrgearError
 from .parameters import PARAMS_DIR
+from .tomlfile import read_toml
 
 V_MAX = 5.0  # V: the MR damper's range (SPEC §5 clips every command to [0, 5] V)
 
@@ -152,12 +152,7 @@ def load_gains(path: str | Path | None, model) -> Gains:
         if explicit:
             raise GainsError(f"{source}: gains file not found")
         return Gains(f"{source} (none)", tuple(model.forces))
-    try:
-        raw = tomllib.loads(path.read_bytes().decode("utf-8"))
-    except UnicodeDecodeError as err:
-        raise GainsError(f"{source}: not UTF-8 text (byte {err.start})") from None
-    except tomllib.TOMLDecodeError as err:
-        raise GainsError(f"{source}: not valid TOML: {err}") from None
+    raw = read_toml(path, GainsError)
     unknown = sorted(set(raw) - set(SCHEMAS))
     if unknown:
         raise GainsError(f"{source}: unknown law(s) {unknown}; known: {sorted(SCHEMAS)}")

@@ -8,7 +8,6 @@ file, the key and the value.  Nothing is silently defaulted.
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass, fields
 from pathlib import Path
 
@@ -17,6 +16,7 @@ import numpy as np
 from .errors import MrgearError
 
 from .model import NumericModel, load_generated, numeric_model
+from .tomlfile import read_toml
 
 PARAMS_DIR = Path(__file__).resolve().parent.parent / "params"
 
@@ -144,12 +144,7 @@ def load_parameters(path: str | Path | None = None, model: str = "aircraft10") -
     source = str(path)
     if not path.is_file():
         raise ParameterError(f"{source}: parameter file not found")
-    try:
-        raw = tomllib.loads(path.read_bytes().decode("utf-8"))
-    except UnicodeDecodeError as err:
-        raise ParameterError(f"{source}: not UTF-8 text (byte {err.start})") from None
-    except tomllib.TOMLDecodeError as err:
-        raise ParameterError(f"{source}: not valid TOML: {err}") from None
+    raw = read_toml(path, ParameterError)
 
     groups: dict[str, list[tuple[str, str]]] = {}
     for name, group, kind, _unit in generated.PARAMETERS:

@@ -16,7 +16,6 @@ every Runge-Kutta stage time.
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
@@ -24,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import MrgearError
+from .tomlfile import read_toml
 
 SCENARIOS_DIR = Path(__file__).resolve().parent.parent / "scenarios"
 
@@ -467,10 +467,7 @@ def load_scenario(path: str | Path | None, model) -> Scenario:
     source = str(path)
     if not path.is_file():
         raise ScenarioError(f"{source}: scenario file not found")
-    try:
-        raw = tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as err:
-        raise ScenarioError(f"{source}: not valid TOML: {err}") from None
+    raw = read_toml(path, ScenarioError)
     _only(source, "top level", raw, {"scenario", "runway", "tire", "event"})
     head = raw.get("scenario", {})
     _only(source, "scenario", head, {"name", "duration", "taxi_speed", "taxi_acceleration", "description"})

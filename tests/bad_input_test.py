@@ -62,6 +62,8 @@ def _cases():
             cases.append((command, ["--params", "{params}"], ("params", edit(PARAMS))))
     for command in ("simulate", "compare", "sweep"):
         cases.append((command, ["--params", "{params}"], ("params", b"\xff\xfe not utf-8")))
+    for option in ("--scenario", "--gains"):
+        cases.append(("simulate", [option, "{params}"], ("params", b"\xff\xfe not utf-8")))
     gains = {
         "gains-missing-force": GAINS.replace("[pid.rear_right]", "[other]"),
         "gains-unknown-key": GAINS.replace("Kd = 80.0", "Kd = 80.0\nKf = 1.0"),
