@@ -102,6 +102,18 @@ def _cases():
         ("modal", ["--model", "nosuch"], None), ("modal", ["--model", "nosuch.toml"], None),
         ("simulate", ["--model", "quarter_car", "--controller", "pid", "--gains", str(ROOT / "params/aircraft10.gains.toml")], None),
     ]
+    model = (ROOT / "derive" / "models" / "quarter_car.toml").read_text()
+    attacks = ["__import__('os').system('touch /tmp/mrgear-pwned') or zs", "zs.__class__", "(lambda: zs)()",
+               "[q for q in (zs,)][0]", "zs*zu", "zs + 1"]
+    for attack in attacks:
+        text = model + f'\n[[point]]\nname = "probe"\nexpr = "{attack}"\n'
+        cases += [("derive", ["{params}"], ("params", text)), ("modal", ["--model", "{params}"], ("params", text))]
+    cases += [("derive", ["{params}"], ("params", model.replace('stiffness = "ks"', 'stifness = "ks"'))),
+              ("derive", ["{params}"], ("params", b"\xff not utf-8"))]
+    for extreme in ("ks1 = 1e30", "mt2 = 1e-30"):  # once a frozen state that "succeeded"
+        key = extreme.split()[0]
+        cases.append(("simulate", ["--params", "{params}"],
+                      ("params", "\n".join(extreme if line.startswith(key + " ") else line for line in PARAMS.splitlines()))))
     return cases
 
 
@@ -151,7 +163,9 @@ def test_bad_input_is_one_error_line_and_loses_nothing(command, options, file, t
         path = tmp_path / "input.toml"
         path.write_bytes(file[1] if isinstance(file[1], bytes) else file[1].encode())
         options = [str(path) if o == "{params}" else o for o in options]
-    check_bad(capsys, [command, *options, "--out", str(earlier[0])], earlier)
+    out = [] if command == "derive" else ["--out", str(earlier[0])]
+    check_bad(capsys, [command, *options, *out], earlier)
+    assert not Path("/tmp/mrgear-pwned").exists()
 
 
 def test_out_that_is_a_file_or_a_foreign_directory_is_refused(tmp_path, capsys, earlier):
