@@ -55,7 +55,8 @@ def _best_of(fn, repeats: int) -> float:
 
 def run(params: ModelParameters, out: Path, batch_runs: int = 200, repeats: int = 20, skip_reference: bool = False,
         tune: bool = False) -> dict:
-    scenario = load_scenario(None, params.numeric())
+    model = params.numeric()
+    scenario = load_scenario(None, model)
     t0 = time.perf_counter()
     fast = simulate(params, scenario, Passive())
     first_call = time.perf_counter() - t0
@@ -97,12 +98,12 @@ def run(params: ModelParameters, out: Path, batch_runs: int = 200, repeats: int 
     except Exception as err:  # a model without a shipped description: nothing to time
         print(f"derivation not timed ({err})")
     if tune:
+        from sim.gains import load_gains
         from sim.pso import PSOSettings
         from sim.tuning import tune_pid
 
         from .tune import pid_template
-        from sim.gains import load_gains
-        template = pid_template(params.numeric(), load_gains(None, params.numeric()))
+        template = pid_template(model, load_gains(None, model))
         t0 = time.perf_counter()
         tune_pid(params, scenario, PSOSettings(particles=30, iterations=50, seed=0), progress=False, with_de=False,
                  template=template)

@@ -11,6 +11,7 @@ from pathlib import Path
 from sim.errors import MrgearError
 
 from .cli_sim import add_model_args
+from .output import one_line
 
 RESULTS = Path("results")
 
@@ -112,7 +113,7 @@ def main(argv: list[str] | None = None) -> int:
             check_output(Path(out))  # before any work: an --out we may not replace
         args.func(args)
     except (MrgearError, ModelDescriptionError) as err:
-        print(f"mrgear {args.command}: error: {_one_line(err)}", file=sys.stderr)
+        print(f"mrgear {args.command}: error: {one_line(err)}", file=sys.stderr)
         return 1
     except (KeyboardInterrupt, _Terminated) as err:
         what = "terminated" if isinstance(err, _Terminated) else "interrupted"
@@ -122,10 +123,6 @@ def main(argv: list[str] | None = None) -> int:
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)
     return 0
-
-
-def _one_line(err: Exception) -> str:
-    return " ".join(str(err).split())
 
 
 def _main_thread() -> bool:

@@ -49,8 +49,10 @@ def cmd_freq(args) -> None:
 
     if args.fmin >= args.fmax:
         raise MrgearError(f"--fmin {args.fmin} must be below --fmax {args.fmax}")
-    if not 0.0 <= args.voltage <= 5.0:
-        raise MrgearError(f"--voltage {args.voltage}: must be in [0, 5] V")
+    from sim.mr_damper import VOLTAGE_MAX
+
+    if not 0.0 <= args.voltage <= VOLTAGE_MAX:
+        raise MrgearError(f"--voltage {args.voltage}: must be in [0, {VOLTAGE_MAX:g}] V")
     params = load_model_params(args)
     from .stepped_sine import tire_weights
     tire_weights(params.numeric(), args.tires)  # refuse an unknown selection before any work

@@ -150,9 +150,12 @@ def cmd_hysteresis(args) -> None:
 
     params = load_model_params(args)
     damper = params.damper if args.x0 is None else dataclasses.replace(params.damper, x0=args.x0)
-    bad = [v for v in args.voltages if not 0.0 <= v <= 5.0]
+    from sim.mr_damper import VOLTAGE_MAX
+
+    bad = [v for v in args.voltages if not 0.0 <= v <= VOLTAGE_MAX]
     if bad:
-        raise MrgearError(f"--voltages {bad}: every voltage must be in [0, 5] V (the range every law is clipped to)")
+        raise MrgearError(f"--voltages {bad}: every voltage must be in [0, {VOLTAGE_MAX:g}] V (the range every law "
+                          "is clipped to)")
     peaks = hysteresis.run(damper, args.out, args.freq, args.amp, args.voltages, args.cycles)
     for p in peaks:
         print(f"{p['voltage_V']:4.1f} V: F in [{p['f_min_N']:8.1f}, {p['f_max_N']:8.1f}] N, "

@@ -47,8 +47,7 @@ def compare_outputs(model) -> list[tuple[str, str]]:
     picks = [roles.role_of("heave"), roles.role_of("pitch"), (roles.comfort or [None])[0]]
     picks = list(dict.fromkeys(c for c in picks if c)) or roles.shown[:3]
     outputs = [(c, f"{roles.label(c)} [{roles.unit(c)}/m]") for c in picks]
-    E = np.linalg.solve(model.M, model.B_gd)
-    if not np.any(E[model.index(picks[-1])]):  # an acceleration output needs no ground damper on it
+    if model.index(picks[-1]) in fr.output_rows(model)[1]:  # an acceleration output needs no ground damper on it
         c = picks[-1]
         outputs.append((f"{c}_acc", f"{roles.label(c)} acc. [({roles.unit(c)}/s$^2$)/m]"))
     return outputs
@@ -226,7 +225,8 @@ def run(params: ModelParameters, out: Path, voltage: float = 0.0, amplitude: flo
         raise ValueError(f"need 0 < fmin < fmax (got {fmin}, {fmax})")
     freqs = np.logspace(np.log10(fmin), np.log10(fmax), 600)
     sine_freqs = np.logspace(np.log10(max(fmin, 0.3)), np.log10(fmax), sine_points)
-    modes = modal.natural_frequencies(params.numeric())
+    model = params.numeric()
+    modes = modal.natural_frequencies(model)
     with atomic_output_dir(out) as tmp:
         peaks_fig20, fig20_stem = fig20(params, freqs, voltage, tmp)
         bode(params, freqs, voltage, tires, tmp)
@@ -257,7 +257,7 @@ def run(params: ModelParameters, out: Path, voltage: float = 0.0, amplitude: flo
               "Settling of the stepped-sine fits (largest change of the phasor between the last two "
               "8 s windows): " + ", ".join(f"{o} {s:.1e}" for o, s in extra["settling"]) + ".", "",
               "## How the nonlinear response moves with amplitude", "",
-              f"For each ground amplitude, the largest relative difference of the stepped-sine `{reference_output(params.numeric())}` response "
+              f"For each ground amplitude, the largest relative difference of the stepped-sine `{reference_output(model)}` response "
               "from each linear view, and where it sits between them (median over frequency of "
               "log(nonlinear/small-signal)/log(structural/small-signal): 0 = small-signal, 1 = structural).", "",
               markdown_table(["X_g [m]", "max rel. diff. to small-signal", "max rel. diff. to structural", "position", "peak |x/x_g| (0.5-5 Hz)"],

@@ -54,7 +54,8 @@ def structural_damping(params: ModelParameters, voltage: float) -> Damping:
     return Damping(np.zeros(len(params.force_scaling)), params.force_scaling * params.damper.viscous(voltage))
 
 
-def _output_rows(model: NumericModel):
+def output_rows(model: NumericModel):
+    """``E = M^-1 B_gd`` and the coordinates whose acceleration can be an output (no ground damper on them)."""
     E = np.linalg.solve(model.M, model.B_gd)
     acc_ok = [i for i in range(model.n) if not np.any(E[i])]
     return E, acc_ok
@@ -74,7 +75,7 @@ def linear_system(model: NumericModel, damping: Damping | None = None, small_sig
     """
     n, nf, ng = model.n, len(model.forces), len(model.inputs)
     Minv = np.linalg.inv(model.M)
-    E, acc_ok = _output_rows(model)
+    E, acc_ok = output_rows(model)
     S = model.S
     if damping is not None:
         lin = structural(model, damping.stiffness, damping.viscous)

@@ -16,6 +16,11 @@ import numpy as np
 from sim.atomic import atomic_output_dir  # noqa: F401  (re-exported for the commands)
 
 
+def one_line(err: Exception) -> str:
+    """An error's message on one line (the CLI prints every error as one line)."""
+    return " ".join(str(err).split())
+
+
 def display_path(path: str | Path) -> str:
     """A path as a reader of the report wants it: relative to the working directory if inside it."""
     p = Path(path).resolve()

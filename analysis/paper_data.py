@@ -57,8 +57,7 @@ def real_matrix(rows) -> sp.Matrix:
     return sp.Matrix([[real(cell) for cell in row] for row in rows])
 
 
-def _load(path: Path) -> tuple[dict, Study]:
-    raw = tomllib.loads(path.read_text())
+def _study(path: Path, raw: dict) -> Study:
     printed = PrintedModel(
         published_frequencies=np.array(raw["published_natural_frequencies_rad_s"]),
         mass_diagonal=raw["printed_mass_diagonal"],
@@ -66,7 +65,7 @@ def _load(path: Path) -> tuple[dict, Study]:
         equation_of_row=raw["equation_of_row"],
     )
     figures = {k: (v[0], v[1]) for k, v in raw.get("figures", {}).items()}
-    return raw, Study(path.stem, raw["model"], raw.get("scenario", ""), printed, figures)
+    return Study(path.stem, raw["model"], raw.get("scenario", ""), printed, figures)
 
 
 def study_for(model) -> Study | None:
@@ -77,7 +76,7 @@ def study_for(model) -> Study | None:
                 and tuple(raw.get("forces", ())) == tuple(model.forces)
                 and tuple(raw.get("inputs", ())) == tuple(model.inputs))
         if fits:
-            return _load(path)[1]
+            return _study(path, raw)
     return None
 
 
@@ -88,4 +87,5 @@ def generic_figure(study: Study | None, key: str, stem: str, title: str) -> tupl
 
 def load_printed(study: str = "aircraft10") -> PrintedModel:
     """The printed matrices of study file ``analysis/paper/<study>.toml``."""
-    return _load(PAPER_DIR / f"{study}.toml")[1].printed
+    path = PAPER_DIR / f"{study}.toml"
+    return _study(path, tomllib.loads(path.read_text())).printed

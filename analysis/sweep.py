@@ -27,7 +27,7 @@ from sim.road import Roughness, Scenario, SpatialRunway, TireLayout
 from sim.simulate import DEFAULT_RECORD_RATE, simulate_batch
 
 from .comfort import WK, comfort
-from .output import atomic_output_dir, markdown_table, write_csv
+from .output import atomic_output_dir, markdown_table, one_line, write_csv
 from .plotting import plt, save, style_for
 
 CHUNK = 12
@@ -146,17 +146,13 @@ def execute(cases, setup: SweepSetup, scheduler: str | None = None, ledger: Path
         try:
             client = Client(scheduler, timeout=5)
         except (OSError, TimeoutError, ValueError) as err:
-            raise MrgearError(f"--scheduler {scheduler}: no Dask scheduler answers there ({_one_line(err)})") from None
+            raise MrgearError(f"--scheduler {scheduler}: no Dask scheduler answers there ({one_line(err)[:200]})") from None
         with client:
             futures = [client.submit(run_chunk, chunk, setup, pure=False) for chunk in chunks]
             for future in as_completed(futures):
                 record(future.result())
     bar.close()
     return [done[c.key] for c in cases]
-
-
-def _one_line(err: Exception) -> str:
-    return " ".join(str(err).split())[:200]
 
 
 def _file_hash(path: str | None) -> str:

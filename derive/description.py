@@ -122,6 +122,7 @@ COORDINATE_ROLES = ("heave", "pitch", "roll", "occupant", "seat", "unsprung", "o
 TRACKS = ("left", "right", "center")
 #: Names the generated code uses itself, so a model may not.
 RESERVED_NAMES = {"np", "p", "out", "Mapping", "t"}
+_IDENTIFIER = re.compile(r"[A-Za-z][A-Za-z0-9_]*")
 
 #: Keys each table of a description may have: (required, optional).
 TABLE_KEYS = {
@@ -200,9 +201,6 @@ class _Reader:
             self.fail(f"{label}: {key} = {item[key]!r} has a constant offset {constant}: points are displacements "
                       "from the static equilibrium, so they must vanish when every coordinate is zero")
         return expr
-
-
-_IDENTIFIER = re.compile(r"[A-Za-z][A-Za-z0-9_]*")
 
 
 def load_model(name_or_path: str | Path) -> ModelDescription:

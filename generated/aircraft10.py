@@ -3,7 +3,7 @@
 GENERATED FILE - DO NOT EDIT.  Regenerate with `make derive` (`mrgear derive`).
 Generator:   mrgear derive/codegen.py
 Source:      aircraft10.toml
-Source hash: 412ba66f5907a8e54c97ca2506127e9f81f42b3c3de6477cfbc48f9cde307afb
+Source hash: c6b485097e6e6db8242b5938cd4b97e23acbdeebd9db26e13dc2b664c12b4e83
 SymPy:       1.14.0
 """
 
@@ -12,7 +12,7 @@ from collections.abc import Mapping
 import numpy as np
 
 MODEL_NAME = "aircraft10"
-SOURCE_SHA256 = "412ba66f5907a8e54c97ca2506127e9f81f42b3c3de6477cfbc48f9cde307afb"
+SOURCE_SHA256 = "c6b485097e6e6db8242b5938cd4b97e23acbdeebd9db26e13dc2b664c12b4e83"
 SYMPY_VERSION = "1.14.0"
 COORDINATES = ('xp1', 'xp2', 'xk1', 'xk2', 'x', 'theta', 'beta', 'xt1', 'xt2', 'xt3')
 COORDINATE_LABELS = ('pilot 1', 'pilot 2', 'seat 1', 'seat 2', 'bounce', 'pitch', 'roll', 'front gear', 'rear-left gear', 'rear-right gear')

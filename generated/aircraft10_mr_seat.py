@@ -3,7 +3,7 @@
 GENERATED FILE - DO NOT EDIT.  Regenerate with `make derive` (`mrgear derive`).
 Generator:   mrgear derive/codegen.py
 Source:      aircraft10_mr_seat.toml
-Source hash: 04f2f84c66e198745142c02a0b1eba6d780ab1c7fbbf2aab6040e82eff2a09d7
+Source hash: 36048c3ca2574ad08ac8dc2e5f0012ba25617217eb9d2f1d10726f753e717eb4
 SymPy:       1.14.0
 """
 
@@ -12,7 +12,7 @@ from collections.abc import Mapping
 import numpy as np
 
 MODEL_NAME = "aircraft10_mr_seat"
-SOURCE_SHA256 = "04f2f84c66e198745142c02a0b1eba6d780ab1c7fbbf2aab6040e82eff2a09d7"
+SOURCE_SHA256 = "36048c3ca2574ad08ac8dc2e5f0012ba25617217eb9d2f1d10726f753e717eb4"
 SYMPY_VERSION = "1.14.0"
 COORDINATES = ('xp1', 'xp2', 'xk1', 'xk2', 'x', 'theta', 'beta', 'xt1', 'xt2', 'xt3')
 COORDINATE_LABELS = ('pilot 1', 'pilot 2', 'seat 1', 'seat 2', 'bounce', 'pitch', 'roll', 'front gear', 'rear-left gear', 'rear-right gear')

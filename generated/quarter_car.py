@@ -3,7 +3,7 @@
 GENERATED FILE - DO NOT EDIT.  Regenerate with `make derive` (`mrgear derive`).
 Generator:   mrgear derive/codegen.py
 Source:      quarter_car.toml
-Source hash: 5259b8ef705ff2afb206cde4576b615f5d2fcba4e1c0d7e75d053379202faddd
+Source hash: 8b5d0faccafc9fda25fa103f053db1d7e5fcd22e82063119625997939c3f34c3
 SymPy:       1.14.0
 """
 
@@ -12,7 +12,7 @@ from collections.abc import Mapping
 import numpy as np
 
 MODEL_NAME = "quarter_car"
-SOURCE_SHA256 = "5259b8ef705ff2afb206cde4576b615f5d2fcba4e1c0d7e75d053379202faddd"
+SOURCE_SHA256 = "8b5d0faccafc9fda25fa103f053db1d7e5fcd22e82063119625997939c3f34c3"
 SYMPY_VERSION = "1.14.0"
 COORDINATES = ('zs', 'zu')
 COORDINATE_LABELS = ('body', 'wheel')

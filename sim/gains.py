@@ -24,11 +24,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from .errors import MrgearError
+from .mr_damper import VOLTAGE_MAX
 from .parameters import PARAMS_DIR
 from .tomlfile import read_toml
-
-V_MAX = 5.0  # V: the MR damper's range (SPEC §5 clips every command to [0, 5] V)
-
 
 class GainsError(MrgearError, ValueError):
     """A gains file is malformed; the message names file, law, force element and key."""
@@ -44,7 +42,7 @@ class LawSchema:
     per_coordinate: tuple[tuple[str, float, float | None], ...] = ()
 
 
-_VMAX = ("vmax", 0.0, V_MAX)
+_VMAX = ("vmax", 0.0, VOLTAGE_MAX)
 SCHEMAS = {
     "pid": LawSchema(per_force=(("Kp", 0.0, None), ("Ki", 0.0, None), ("Kd", 0.0, None), _VMAX),
                      law_wide=(("derivative_tau", 1e-6, 10.0),)),
@@ -53,7 +51,7 @@ SCHEMAS = {
     "skyhook-continuous": LawSchema(per_force=(("gain", 0.0, None), _VMAX)),
     "groundhook": LawSchema(per_force=(_VMAX,)),
     "hybrid": LawSchema(per_force=(("gain", 0.0, None), _VMAX), law_wide=(("alpha", 0.0, 1.0),)),
-    "passive-on": LawSchema(per_force=(("voltage", 0.0, V_MAX),)),
+    "passive-on": LawSchema(per_force=(("voltage", 0.0, VOLTAGE_MAX),)),
     "lqr": LawSchema(per_force=(_VMAX,), law_wide=(("force_weight", 0.0, None),),
                      per_coordinate=(("output_scales", 0.0, None),)),
 }

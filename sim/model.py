@@ -32,13 +32,13 @@ def load_generated(name: str) -> ModuleType:
 
 @dataclass(frozen=True)
 class Roles:
-    """What the analysis needs to know about a model's coordinates and force elements.
+    """What the analysis needs to know about a model's coordinates: which signals to show and rate.
 
     From the ``role`` of each coordinate in the model description (heave, pitch,
-    roll, occupant, seat, unsprung, other; "other" when not given), the gear
-    label and ground input of each force element, and the position and track of
-    each runway input.  With no roles declared, every coordinate is "other" and
-    so shown everywhere.
+    roll, occupant, seat, unsprung, other; "other" when not given).  With no
+    roles declared, every coordinate is "other" and so shown everywhere.  (The
+    force elements' gears and ground inputs, and the inputs' positions and
+    tracks, are fields of NumericModel.)
     """
 
     coordinates: tuple[str, ...]

@@ -27,6 +27,9 @@ from .parameters import MRDamperParams
 # Indices into MRDamperParams.as_array(), the layout of the compiled code.
 K1, K0, C0A, C0B, C1A, C1B, A_, ALPHA_A, ALPHA_B, GAMMA, BETA, ETA, N_, X0 = range(14)
 
+#: V: the coil's voltage range is [0, VOLTAGE_MAX]; every law's command is clipped to it (SPEC §5)
+VOLTAGE_MAX = 5.0
+
 
 @njit(cache=True, inline="always", error_model="numpy")
 def voltage_coefficients(u: float, p: np.ndarray):

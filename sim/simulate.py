@@ -148,7 +148,9 @@ def _check_resolved(scenarios, dt: float) -> None:
                           "or less (or, for an ISO 8608 runway, a lower n_max)")
 
 
-def _check_memory(n_bytes: float, what: str) -> None:
+def _check_memory(what: str, runways: int, n_steps: int, ng: int, recorded_values: float) -> None:
+    """Refuse a run whose runway grids (``runways`` of them) and recorded values would not fit in memory."""
+    n_bytes = 8.0 * (runways * (2 * n_steps + 1) * 2 * ng + recorded_values)
     try:
         total = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
     except (ValueError, OSError, AttributeError):
@@ -221,13 +223,14 @@ def simulate(params: ModelParameters, scenario: Scenario, controller: Controller
         raise MrgearError(f"unknown solver '{solver}' (fast, reference)")
     model, km = kernel_model([params])
     n_steps, rec_every = _steps(scenario.duration, dt, record_rate)
+    names = signal_names(model)
+    nrec = n_steps // rec_every + 1
     _check_resolved([scenario], dt)
-    _check_memory(8.0 * ((2 * n_steps + 1) * 2 * km.ng + (n_steps // rec_every + 1) * (len(signal_names(model)) + 1) * 2),
-                  f"a {scenario.duration:g} s run at dt = {dt:g} s")
+    # the record, and its copy with the time column when saved
+    _check_memory(f"a {scenario.duration:g} s run at dt = {dt:g} s", 1, n_steps, km.ng, 2 * nrec * (len(names) + 1))
     xg, xgd = scenario.runway.sample(dt, n_steps)
     cparams = controller_parameters(controller, km)
-    names = signal_names(model)
-    out = np.empty((n_steps // rec_every + 1, len(names)))  # the kernel writes every row
+    out = np.empty((nrec, len(names)))  # the kernel writes every row
     sumsq = np.zeros(len(names))
     peak = np.zeros(len(names))
     status, index = kernel.run_one(
@@ -286,17 +289,15 @@ def simulate_batch(param_sets: Sequence[ModelParameters], scenarios: Sequence[Sc
         raise MrgearError(f"simulate_batch: {len(param_sets)} parameter sets for {runs} runs")
     model, km = kernel_model(sets)
     n_steps, rec_every = _steps(scenarios[0].duration, dt, record_rate)
+    names = signal_names(model)
+    nrec = n_steps // rec_every + 1
     _check_resolved(scenarios, dt)
-    nrec_planned = n_steps // rec_every + 1
-    _check_memory(8.0 * (len(scenarios) * (2 * n_steps + 1) * 2 * km.ng
-                         + (runs * nrec_planned * len(signal_names(model)) if record else 0)),
-                  f"a batch of {runs} runs of {scenarios[0].duration:g} s at dt = {dt:g} s")
+    _check_memory(f"a batch of {runs} runs of {scenarios[0].duration:g} s at dt = {dt:g} s", len(scenarios), n_steps,
+                  km.ng, runs * nrec * len(names) if record else 0)
     grids = [s.runway.sample(dt, n_steps) for s in scenarios]
     xg = np.ascontiguousarray(np.array([g[0] for g in grids]))
     xgd = np.ascontiguousarray(np.array([g[1] for g in grids]))
     cparams = controller_parameters(controller, km, runs, controller_params)
-    names = signal_names(model)
-    nrec = n_steps // rec_every + 1
     out = np.zeros((runs, nrec if record else 1, len(names)))
     sumsq = np.zeros((runs, len(names)))
     peak = np.zeros((runs, len(names)))

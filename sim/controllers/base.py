@@ -15,9 +15,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import MrgearError
+from ..mr_damper import VOLTAGE_MAX
 
 DEFAULT_SAMPLE_RATE = 1000.0  # Hz
-DEFAULT_V_LIMIT = 5.0         # V
+DEFAULT_V_LIMIT = VOLTAGE_MAX  # V
 
 
 class ControllerError(MrgearError, ValueError):

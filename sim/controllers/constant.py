@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..mr_damper import VOLTAGE_MAX
 from . import kinds
 from .base import Controller, per_gear
 
@@ -36,7 +37,7 @@ def Passive(**kw) -> ConstantVoltage:
 class PassiveOn(ConstantVoltage):
     """A constant voltage, by default the full 5 V: the stiffest passive damper."""
 
-    voltage: float | tuple = 5.0
+    voltage: float | tuple = VOLTAGE_MAX
 
     @property
     def name(self) -> str:  # type: ignore[override]

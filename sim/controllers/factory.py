@@ -12,11 +12,12 @@ from __future__ import annotations
 import math
 
 from ..gains import Gains, LawGains
+from ..mr_damper import VOLTAGE_MAX
 from .base import Controller, ControllerError
 from .constant import ConstantVoltage, Passive, PassiveOn
 from .fuzzy import FuzzyController
 from .pid import PIDHeaviside
-from .semi_active import DEFAULT_VMAX, Groundhook, Hybrid, SkyhookContinuous, SkyhookOnOff, design_lqr
+from .semi_active import Groundhook, Hybrid, SkyhookContinuous, SkyhookOnOff, design_lqr
 
 LAWS = ("passive", "constant:V", "pid", "fuzzy", "skyhook", "skyhook-continuous", "groundhook", "hybrid", "lqr",
         "passive-on")
@@ -43,21 +44,21 @@ def build(name: str, model, gains: Gains | None = None) -> Controller:
         wide = law.law_wide if law else {}
         return FuzzyController(gain_x=wide.get("gain_x", 1.0), gain_v=wide.get("gain_v", 1.0))
     if name in ("skyhook", "skyhook-onoff"):
-        return SkyhookOnOff(vmax=_column(law, "vmax", forces, DEFAULT_VMAX))
+        return SkyhookOnOff(vmax=_column(law, "vmax", forces, VOLTAGE_MAX))
     if name == "groundhook":
-        return Groundhook(vmax=_column(law, "vmax", forces, DEFAULT_VMAX))
+        return Groundhook(vmax=_column(law, "vmax", forces, VOLTAGE_MAX))
     if name == "skyhook-continuous":
         return SkyhookContinuous(gain=_column(law, "gain", forces, SkyhookContinuous.gain),
-                                 vmax=_column(law, "vmax", forces, DEFAULT_VMAX))
+                                 vmax=_column(law, "vmax", forces, VOLTAGE_MAX))
     if name == "hybrid":
         return Hybrid(alpha=law.law_wide.get("alpha", Hybrid.alpha) if law else Hybrid.alpha,
-                      gain=_column(law, "gain", forces, Hybrid.gain), vmax=_column(law, "vmax", forces, DEFAULT_VMAX))
+                      gain=_column(law, "gain", forces, Hybrid.gain), vmax=_column(law, "vmax", forces, VOLTAGE_MAX))
     if name == "passive-on":
-        return PassiveOn(voltage=_column(law, "voltage", forces, DEFAULT_VMAX))
+        return PassiveOn(voltage=_column(law, "voltage", forces, VOLTAGE_MAX))
     if name == "lqr":
         outputs = law.tables.get("output_scales") if law else None
         weight = law.law_wide.get("force_weight", 1e-7) if law else 1e-7
-        return design_lqr(model, outputs or None, force_weight=weight, vmax=_column(law, "vmax", forces, DEFAULT_VMAX))
+        return design_lqr(model, outputs or None, force_weight=weight, vmax=_column(law, "vmax", forces, VOLTAGE_MAX))
     raise ControllerError(f"unknown controller '{name}' (known: {', '.join(LAWS)})")
 
 
@@ -71,6 +72,6 @@ def _voltage(name: str) -> float:
         value = float(text)
     except ValueError:
         raise ControllerError(f"controller '{name}': constant:V needs a voltage in V, e.g. constant:1.5") from None
-    if not math.isfinite(value) or not 0.0 <= value <= DEFAULT_VMAX:
-        raise ControllerError(f"controller '{name}': the voltage must be a number in [0, {DEFAULT_VMAX:g}] V")
+    if not math.isfinite(value) or not 0.0 <= value <= VOLTAGE_MAX:
+        raise ControllerError(f"controller '{name}': the voltage must be a number in [0, {VOLTAGE_MAX:g}] V")
     return value

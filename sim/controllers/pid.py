@@ -25,8 +25,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..mr_damper import VOLTAGE_MAX
 from . import kinds
 from .base import Controller, ControllerError, per_gear
+
 
 @dataclass(frozen=True)
 class PIDHeaviside(Controller):
@@ -38,7 +40,7 @@ class PIDHeaviside(Controller):
     """
 
     gains: tuple = ()
-    vmax: tuple | float = 5.0
+    vmax: tuple | float = VOLTAGE_MAX
     derivative_tau: float = 0.002  # s: a 80 Hz corner, 4x above the highest mode of aircraft10
 
     name = "pid"

@@ -25,11 +25,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..mr_damper import VOLTAGE_MAX
 from . import kinds
 from .base import Controller, ControllerError, per_gear
 from .constant import PassiveOn
 
-DEFAULT_VMAX = 5.0  # V, the MR damper's full range
+DEFAULT_VMAX = VOLTAGE_MAX  # V, the MR damper's full range
 
 
 @dataclass(frozen=True)
