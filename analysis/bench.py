@@ -14,17 +14,17 @@ from pathlib import Path
 
 import numpy as np
 
-from sim.controllers import Passive
-from sim.parameters import ModelParameters
-from sim.road import load_scenario
-from sim.simulate import simulate, simulate_batch
+from mrgear.sim.controllers import Passive
+from mrgear.sim.parameters import ModelParameters
+from mrgear.sim.road import load_scenario
+from mrgear.sim.simulate import simulate, simulate_batch
 
 from .output import atomic_output_dir, markdown_table, write_json
 
 
 def varied_parameters(params, runs: int, spread: float = 0.1, seed: int = 0):
     """``runs`` copies with every mass, inertia and stiffness scaled by U(1 - spread, 1 + spread)."""
-    from sim.model import load_generated
+    from mrgear.sim.model import load_generated
 
     kinds = {n: k for n, _, k, _ in load_generated(params.model).PARAMETERS}
     names = sorted(n for n, k in kinds.items() if k in ("mass", "inertia", "stiffness"))
@@ -88,9 +88,9 @@ def run(params: ModelParameters, out: Path, batch_runs: int = 200, repeats: int 
                 "batch_parallel_efficiency": (single * batch_runs / batch) / (os.cpu_count() or 1)}
     print(f"batch of {batch_runs} runs (parameters +/-10 %): {batch:.2f} s, {batch_runs / batch:.1f} runs/s")
     t0 = time.perf_counter()
-    from derive.codegen import render_module
-    from derive.description import load_model
-    from derive.lagrange import derive
+    from mrgear.derive.codegen import render_module
+    from mrgear.derive.description import load_model
+    from mrgear.derive.lagrange import derive
     try:
         render_module(derive(load_model(params.model)))
         results["derive_s"] = time.perf_counter() - t0
@@ -98,9 +98,9 @@ def run(params: ModelParameters, out: Path, batch_runs: int = 200, repeats: int 
     except Exception as err:  # a model without a shipped description: nothing to time
         print(f"derivation not timed ({err})")
     if tune:
-        from sim.gains import load_gains
-        from sim.pso import PSOSettings
-        from sim.tuning import tune_pid
+        from mrgear.sim.gains import load_gains
+        from mrgear.sim.pso import PSOSettings
+        from mrgear.sim.tuning import tune_pid
 
         from .tune import pid_template
         template = pid_template(model, load_gains(None, model))

@@ -8,7 +8,7 @@ import signal
 import sys
 from pathlib import Path
 
-from sim.errors import MrgearError
+from mrgear.sim.errors import MrgearError
 
 from .cli_sim import add_model_args
 from .output import one_line
@@ -24,8 +24,8 @@ class OneLineParser(argparse.ArgumentParser):
 
 
 def cmd_derive(args) -> None:
-    from derive.codegen import generate, stale_models
-    from derive.description import shipped_models
+    from mrgear.derive.codegen import generate, stale_models
+    from mrgear.derive.description import shipped_models
 
     names = args.models or shipped_models()
     if args.check:
@@ -98,8 +98,8 @@ def _on_sigterm(signum, frame):
 
 
 def main(argv: list[str] | None = None) -> int:
-    from derive.description import ModelDescriptionError
-    from sim.atomic import check_output, start_run
+    from mrgear.derive.description import ModelDescriptionError
+    from mrgear.sim.atomic import check_output, start_run
 
     parser = build_parser()
     args = parser.parse_args(argv)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from sim.errors import MrgearError
+from mrgear.sim.errors import MrgearError
 
 from .cli_sim import (RESULTS, at_least_two, add_model_args, build_controllers, load_case, load_gains, load_model_params, name_list,
                       parse_floats, positive_float, positive_int)
@@ -25,7 +25,7 @@ def cmd_compare(args) -> None:
 
 
 def cmd_tune(args) -> None:
-    from sim.pso import PSOSettings
+    from mrgear.sim.pso import PSOSettings
 
     from . import tune
 
@@ -49,7 +49,7 @@ def cmd_freq(args) -> None:
 
     if args.fmin >= args.fmax:
         raise MrgearError(f"--fmin {args.fmin} must be below --fmax {args.fmax}")
-    from sim.mr_damper import VOLTAGE_MAX
+    from mrgear.sim.mr_damper import VOLTAGE_MAX
 
     if not 0.0 <= args.voltage <= VOLTAGE_MAX:
         raise MrgearError(f"--voltage {args.voltage}: must be in [0, {VOLTAGE_MAX:g}] V")
@@ -65,7 +65,7 @@ def cmd_freq(args) -> None:
 
 
 def cmd_sweep(args) -> None:
-    from sim.road import ISO8608_GD_N0
+    from mrgear.sim.road import ISO8608_GD_N0
 
     from . import sweep
 

@@ -7,7 +7,7 @@ import dataclasses
 import math
 from pathlib import Path
 
-from sim.errors import MrgearError
+from mrgear.sim.errors import MrgearError
 
 RESULTS = Path("results")
 DEFAULT_MODEL = "aircraft10"
@@ -87,9 +87,9 @@ def resolve_model(text: str) -> str:
     ``FILE.toml``: the description's ``[model] name``; its generated module must
     record the file's current hash (else: run `mrgear derive FILE.toml`).
     """
-    import generated
-    from derive.codegen import is_fresh
-    from derive.description import MODELS_DIR, load_model
+    from mrgear import generated
+    from mrgear.derive.codegen import is_fresh
+    from mrgear.derive.description import MODELS_DIR, load_model
 
     path = Path(text)
     is_file = path.suffix == ".toml"
@@ -110,8 +110,8 @@ def resolve_model(text: str) -> str:
 
 
 def load_model_params(args):
-    from sim.atomic import note_run
-    from sim.parameters import load_parameters
+    from mrgear.sim.atomic import note_run
+    from mrgear.sim.parameters import load_parameters
 
     params = load_parameters(args.params, resolve_model(args.model))
     note_run(**params.provenance())
@@ -120,7 +120,7 @@ def load_model_params(args):
 
 def load_case(args):
     """Parameters, numeric model and scenario of a command's --model, --params and --scenario."""
-    from sim.road import load_scenario
+    from mrgear.sim.road import load_scenario
 
     params = load_model_params(args)
     model = params.numeric()
@@ -129,13 +129,13 @@ def load_case(args):
 
 
 def load_gains(args, model):
-    from sim.gains import load_gains as load
+    from mrgear.sim.gains import load_gains as load
 
     return load(getattr(args, "gains", None), model)
 
 
 def build_controllers(names: list[str], model, gains) -> list:
-    from sim.controllers.factory import build
+    from mrgear.sim.controllers.factory import build
 
     built = [build(name, model, gains) for name in names]
     seen = [c.name for c in built]
@@ -150,7 +150,7 @@ def cmd_hysteresis(args) -> None:
 
     params = load_model_params(args)
     damper = params.damper if args.x0 is None else dataclasses.replace(params.damper, x0=args.x0)
-    from sim.mr_damper import VOLTAGE_MAX
+    from mrgear.sim.mr_damper import VOLTAGE_MAX
 
     bad = [v for v in args.voltages if not 0.0 <= v <= VOLTAGE_MAX]
     if bad:
@@ -164,7 +164,7 @@ def cmd_hysteresis(args) -> None:
 
 
 def cmd_simulate(args) -> None:
-    from sim.simulate import simulate
+    from mrgear.sim.simulate import simulate
 
     params, model, scenario = load_case(args)
     controller = build_controllers([args.controller], model, load_gains(args, model))[0]
@@ -185,7 +185,7 @@ def cmd_bench(args) -> None:
 
 
 def register(sub) -> None:
-    from sim.simulate import DEFAULT_DT
+    from mrgear.sim.simulate import DEFAULT_DT
 
     p = sub.add_parser("hysteresis", help="MR damper alone under a sinusoidal stroke (Fig. 11)",
                        description="Force-displacement and force-velocity loops of one MR damper (the [mr_damper] "

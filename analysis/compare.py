@@ -15,11 +15,11 @@ from pathlib import Path
 
 import numpy as np
 
-from sim.controllers import Controller
-from sim.controllers import fuzzy as fz
-from sim.parameters import ModelParameters
-from sim.road import Scenario
-from sim.simulate import SimulationResult, simulate
+from mrgear.sim.controllers import Controller
+from mrgear.sim.controllers import fuzzy as fz
+from mrgear.sim.parameters import ModelParameters
+from mrgear.sim.road import Scenario
+from mrgear.sim.simulate import SimulationResult, simulate
 
 from .comfort import WK, comfort
 from .output import atomic_output_dir, markdown_table, write_csv

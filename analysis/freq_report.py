@@ -14,8 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
-from sim.errors import MrgearError
-from sim.parameters import ModelParameters
+from mrgear.sim.errors import MrgearError
+from mrgear.sim.parameters import ModelParameters
 
 from . import frequency as fr
 from . import modal

@@ -36,10 +36,10 @@ from dataclasses import dataclass
 import control
 import numpy as np
 
-from sim.linear import structural
-from sim.model import NumericModel
-from sim.mr_damper import sine_response
-from sim.parameters import ModelParameters
+from mrgear.sim.linear import structural
+from mrgear.sim.model import NumericModel
+from mrgear.sim.mr_damper import sine_response
+from mrgear.sim.parameters import ModelParameters
 
 
 @dataclass(frozen=True)

@@ -6,8 +6,8 @@ from pathlib import Path
 
 import numpy as np
 
-from sim.mr_damper import sine_response
-from sim.parameters import MRDamperParams
+from mrgear.sim.mr_damper import sine_response
+from mrgear.sim.parameters import MRDamperParams
 
 from .output import atomic_output_dir, markdown_table, write_csv
 from .plotting import plt, save

@@ -20,9 +20,9 @@ import numpy as np
 import scipy.linalg
 import sympy as sp
 
-from sim.errors import MrgearError
-from sim.model import NumericModel
-from sim.parameters import ModelParameters
+from mrgear.sim.errors import MrgearError
+from mrgear.sim.model import NumericModel
+from mrgear.sim.parameters import ModelParameters
 
 from .paper_data import PrintedModel
 

@@ -7,8 +7,8 @@ from pathlib import Path
 import numpy as np
 import sympy as sp
 
-from sim.model import load_generated
-from sim.parameters import ModelParameters
+from mrgear.sim.model import load_generated
+from mrgear.sim.parameters import ModelParameters
 
 from . import modal
 from .output import atomic_output_dir, display_path, markdown_table, write_csv

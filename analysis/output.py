@@ -13,7 +13,7 @@ from typing import Sequence
 
 import numpy as np
 
-from sim.atomic import atomic_output_dir  # noqa: F401  (re-exported for the commands)
+from mrgear.sim.atomic import atomic_output_dir  # noqa: F401  (re-exported for the commands)
 
 
 def one_line(err: Exception) -> str:

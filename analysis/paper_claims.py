@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from sim.controllers import fuzzy as fz
-from sim.simulate import SimulationResult
+from mrgear.sim.controllers import fuzzy as fz
+from mrgear.sim.simulate import SimulationResult
 
 from .output import markdown_table
 

@@ -10,14 +10,14 @@ PAPER_MODEL = "aircraft10"  # the paper's study: reproduce runs on the paper's m
 
 
 def run(out: Path, quick: bool = False) -> None:
-    from derive.codegen import generate
-    from derive.description import shipped_models
-    from sim.atomic import note_run
-    from sim.controllers.factory import build
-    from sim.gains import load_gains
-    from sim.parameters import load_parameters
-    from sim.pso import PSOSettings
-    from sim.road import load_scenario
+    from mrgear.derive.codegen import generate
+    from mrgear.derive.description import shipped_models
+    from mrgear.sim.atomic import note_run
+    from mrgear.sim.controllers.factory import build
+    from mrgear.sim.gains import load_gains
+    from mrgear.sim.parameters import load_parameters
+    from mrgear.sim.pso import PSOSettings
+    from mrgear.sim.road import load_scenario
 
     from . import bench, compare, freq_report, hysteresis, modal_report, report, sweep, tune
 

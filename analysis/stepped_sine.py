@@ -14,11 +14,11 @@ from dataclasses import dataclass
 import numpy as np
 from tqdm.auto import tqdm
 
-from sim.controllers import ConstantVoltage
-from sim.errors import MrgearError
-from sim.parameters import ModelParameters
-from sim.road import Runway, Scenario, Sine, TireProfile
-from sim.simulate import simulate_batch
+from mrgear.sim.controllers import ConstantVoltage
+from mrgear.sim.errors import MrgearError
+from mrgear.sim.parameters import ModelParameters
+from mrgear.sim.road import Runway, Scenario, Sine, TireProfile
+from mrgear.sim.simulate import simulate_batch
 
 RECORD_RATE = 250.0  # Hz: 12 samples per cycle at 20 Hz, plenty for a 3-term fit
 

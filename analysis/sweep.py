@@ -21,10 +21,10 @@ from pathlib import Path
 import numpy as np
 from tqdm.auto import tqdm
 
-from sim.errors import MrgearError
-from sim.parameters import ModelParameters, load_parameters
-from sim.road import Roughness, Scenario, SpatialRunway, TireLayout
-from sim.simulate import DEFAULT_RECORD_RATE, simulate_batch
+from mrgear.sim.errors import MrgearError
+from mrgear.sim.parameters import ModelParameters, load_parameters
+from mrgear.sim.road import Roughness, Scenario, SpatialRunway, TireLayout
+from mrgear.sim.simulate import DEFAULT_RECORD_RATE, simulate_batch
 
 from .comfort import WK, comfort
 from .output import atomic_output_dir, markdown_table, one_line, write_csv
@@ -89,8 +89,8 @@ def run_chunk(cases: list[SweepCase], setup: SweepSetup) -> list[dict]:
     """Metrics of cases that share one controller (runs in this process or on a Dask worker)."""
     import os
 
-    from sim.controllers.factory import build
-    from sim.gains import load_gains
+    from mrgear.sim.controllers.factory import build
+    from mrgear.sim.gains import load_gains
 
     if setup.generated_dir:
         os.environ.setdefault("MRGEAR_GENERATED_DIR", setup.generated_dir)

@@ -11,13 +11,13 @@ from pathlib import Path
 
 import numpy as np
 
-from sim.controllers import PIDHeaviside
-from sim.controllers.factory import build
-from sim.gains import Gains, LawGains, render_gains
-from sim.parameters import ModelParameters
-from sim.pso import PSOSettings
-from sim.road import Scenario
-from sim.tuning import fitness_signals, pid_box, tune_law, tune_pid
+from mrgear.sim.controllers import PIDHeaviside
+from mrgear.sim.controllers.factory import build
+from mrgear.sim.gains import Gains, LawGains, render_gains
+from mrgear.sim.parameters import ModelParameters
+from mrgear.sim.pso import PSOSettings
+from mrgear.sim.road import Scenario
+from mrgear.sim.tuning import fitness_signals, pid_box, tune_law, tune_pid
 
 from .output import atomic_output_dir, markdown_table, write_csv, write_json
 from .plotting import plt, save

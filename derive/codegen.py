@@ -25,7 +25,7 @@ import sympy as sp
 from .description import ModelDescription, load_model, shipped_models
 from .lagrange import DerivedModel, derive
 
-import generated
+from mrgear import generated
 
 _GENERATOR_FILES = ("description.py", "expressions.py", "lagrange.py", "codegen.py")
 
@@ -196,7 +196,8 @@ def generate(name_or_path: str | Path, out_dir: Path | None = None) -> list[Path
     (description and generator): regeneration is then a no-op in milliseconds.
     """
     desc = load_model(name_or_path)
-    if is_fresh(desc, out_dir):
+    found = generated.find(desc.name) if out_dir is None else None
+    if is_fresh(desc, out_dir) or (found is not None and is_fresh(desc, found.parent)):
         return []
     model = derive(desc)
     paths = generated_paths(desc.name, out_dir)

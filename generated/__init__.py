@@ -1,9 +1,15 @@
-"""Generated numeric model modules: written by :mod:`derive.codegen`, loaded by :mod:`sim.model`.
+"""Generated numeric model modules: written by :mod:`mrgear.derive.codegen`, loaded by :mod:`mrgear.sim.model`.
 
-The modules live in this package's directory, or, when the environment
-variable ``MRGEAR_GENERATED_DIR`` names a directory (``mrgear --generated DIR``),
-there first: a user's own models are derived and loaded there without
-touching the installed package.  Nothing here is generated itself.
+The shipped modules live in this package's directory.  ``mrgear derive`` writes
+
+1. to ``$MRGEAR_GENERATED_DIR`` (``mrgear --generated DIR``) when it is set;
+2. else, in a checkout (an editable install), to this package's directory, the
+   committed ``generated/`` folder;
+3. else (a wheel install) to the user data directory
+   ``$XDG_DATA_HOME/mrgear/generated`` (``~/.local/share/mrgear/generated``),
+   never into site-packages.
+
+Modules are searched in that order, the package last.  Nothing here is generated itself.
 """
 
 from __future__ import annotations
@@ -27,16 +33,33 @@ def user_directory() -> Path | None:
     return Path(value).expanduser().resolve() if value else None
 
 
+def is_checkout() -> bool:
+    """True when this package is the committed ``generated/`` folder of a source checkout."""
+    return (PACKAGE_DIR.parent / "pyproject.toml").is_file() and (PACKAGE_DIR.parent / "derive").is_dir()
+
+
+def data_directory() -> Path:
+    """The per-user directory a wheel-installed ``mrgear derive`` writes to."""
+    base = os.environ.get("XDG_DATA_HOME", "").strip() or Path.home() / ".local" / "share"
+    return Path(base).expanduser().resolve() / "mrgear" / "generated"
+
+
 def output_directory() -> Path:
-    """Where ``mrgear derive`` writes: the user directory if set, else this package."""
-    return user_directory() or PACKAGE_DIR
+    """Where ``mrgear derive`` writes (see the module docstring for the order)."""
+    return user_directory() or (PACKAGE_DIR if is_checkout() else data_directory())
+
+
+def search_path() -> list[Path]:
+    """The directories searched for generated modules, first match wins."""
+    directories = [user_directory(), None if is_checkout() else data_directory(), PACKAGE_DIR]
+    return [d for d in directories if d is not None]
 
 
 def find(name: str) -> Path | None:
-    """The generated module of model ``name``: the user directory first, then this package."""
+    """The generated module of model ``name``, searched along :func:`search_path`."""
     if not _NAME.fullmatch(name):
         return None
-    for directory in (user_directory(), PACKAGE_DIR):
+    for directory in search_path():
         if directory is not None and (directory / f"{name}.py").is_file():
             return directory / f"{name}.py"
     return None

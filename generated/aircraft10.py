@@ -3,7 +3,7 @@
 GENERATED FILE - DO NOT EDIT.  Regenerate with `make derive` (`mrgear derive`).
 Generator:   mrgear derive/codegen.py
 Source:      aircraft10.toml
-Source hash: c6b485097e6e6db8242b5938cd4b97e23acbdeebd9db26e13dc2b664c12b4e83
+Source hash: ab9d23400edd87a12d0f3a186e2f1d6aa1c2d395f37b9c041d93c9390af0ed2c
 SymPy:       1.14.0
 """
 
@@ -12,7 +12,7 @@ from collections.abc import Mapping
 import numpy as np
 
 MODEL_NAME = "aircraft10"
-SOURCE_SHA256 = "c6b485097e6e6db8242b5938cd4b97e23acbdeebd9db26e13dc2b664c12b4e83"
+SOURCE_SHA256 = "ab9d23400edd87a12d0f3a186e2f1d6aa1c2d395f37b9c041d93c9390af0ed2c"
 SYMPY_VERSION = "1.14.0"
 COORDINATES = ('xp1', 'xp2', 'xk1', 'xk2', 'x', 'theta', 'beta', 'xt1', 'xt2', 'xt3')
 COORDINATE_LABELS = ('pilot 1', 'pilot 2', 'seat 1', 'seat 2', 'bounce', 'pitch', 'roll', 'front gear', 'rear-left gear', 'rear-right gear')

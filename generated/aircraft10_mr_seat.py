@@ -3,7 +3,7 @@
 GENERATED FILE - DO NOT EDIT.  Regenerate with `make derive` (`mrgear derive`).
 Generator:   mrgear derive/codegen.py
 Source:      aircraft10_mr_seat.toml
-Source hash: 36048c3ca2574ad08ac8dc2e5f0012ba25617217eb9d2f1d10726f753e717eb4
+Source hash: 33c2e4ab203899f0be72e791b8368333f89355ad20f55cf0368c7f7e2784d6e7
 SymPy:       1.14.0
 """
 
@@ -12,7 +12,7 @@ from collections.abc import Mapping
 import numpy as np
 
 MODEL_NAME = "aircraft10_mr_seat"
-SOURCE_SHA256 = "36048c3ca2574ad08ac8dc2e5f0012ba25617217eb9d2f1d10726f753e717eb4"
+SOURCE_SHA256 = "33c2e4ab203899f0be72e791b8368333f89355ad20f55cf0368c7f7e2784d6e7"
 SYMPY_VERSION = "1.14.0"
 COORDINATES = ('xp1', 'xp2', 'xk1', 'xk2', 'x', 'theta', 'beta', 'xt1', 'xt2', 'xt3')
 COORDINATE_LABELS = ('pilot 1', 'pilot 2', 'seat 1', 'seat 2', 'bounce', 'pitch', 'roll', 'front gear', 'rear-left gear', 'rear-right gear')

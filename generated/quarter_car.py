@@ -3,7 +3,7 @@
 GENERATED FILE - DO NOT EDIT.  Regenerate with `make derive` (`mrgear derive`).
 Generator:   mrgear derive/codegen.py
 Source:      quarter_car.toml
-Source hash: 8b5d0faccafc9fda25fa103f053db1d7e5fcd22e82063119625997939c3f34c3
+Source hash: 71c715577dd34c8b09fba400b308bbaa086cf9fd16536e19d344cc17ca20aa7b
 SymPy:       1.14.0
 """
 
@@ -12,7 +12,7 @@ from collections.abc import Mapping
 import numpy as np
 
 MODEL_NAME = "quarter_car"
-SOURCE_SHA256 = "8b5d0faccafc9fda25fa103f053db1d7e5fcd22e82063119625997939c3f34c3"
+SOURCE_SHA256 = "71c715577dd34c8b09fba400b308bbaa086cf9fd16536e19d344cc17ca20aa7b"
 SYMPY_VERSION = "1.14.0"
 COORDINATES = ('zs', 'zu')
 COORDINATE_LABELS = ('body', 'wheel')

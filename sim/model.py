@@ -11,7 +11,7 @@ from types import ModuleType
 
 import numpy as np
 
-import generated
+from mrgear import generated
 
 from .errors import MrgearError
 

@@ -11,7 +11,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from analysis.cli import main
+from mrgear.analysis.cli import main
 
 ROOT = Path(__file__).resolve().parent.parent
 PARAMS = (ROOT / "params" / "aircraft10.toml").read_text()

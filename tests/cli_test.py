@@ -2,7 +2,7 @@
 
 import pytest
 
-from analysis.cli import main
+from mrgear.analysis.cli import main
 
 
 def run(capsys, *argv):
@@ -29,7 +29,7 @@ def test_bad_input_is_one_line(capsys, argv, message):
 
 def test_bad_parameter_file_names_file_and_key(tmp_path, capsys):
     bad = tmp_path / "p.toml"
-    from sim.parameters import default_parameter_file
+    from mrgear.sim.parameters import default_parameter_file
     bad.write_text(default_parameter_file("aircraft10").read_text().replace("ks2 = 408000.0", "ks2 = -1.0"))
     code, out = run(capsys, "modal", "--params", str(bad), "--out", str(tmp_path / "m"))
     assert code == 1 and str(bad) in out.err and "ks2 = -1.0" in out.err
@@ -52,7 +52,7 @@ def test_failed_command_keeps_earlier_results(tmp_path, capsys, monkeypatch):
     out = tmp_path / "h"
     assert run(capsys, "hysteresis", "--out", str(out))[0] == 0
     before = (out / "peaks.csv").read_text()
-    from analysis import hysteresis
+    from mrgear.analysis import hysteresis
 
     def broken(*a, **k):
         raise RuntimeError("disk full halfway")

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from analysis.comfort import WD, WK, comfort
+from mrgear.analysis.comfort import WD, WK, comfort
 
 # ISO 2631-1 Table 3: weighting factors at one-third-octave centre frequencies.
 TABLE_WK = {0.5: 0.418, 1.0: 0.482, 2.0: 0.531, 4.0: 0.967, 6.3: 1.054, 8.0: 1.036, 16.0: 0.768, 31.5: 0.405, 63.0: 0.186}

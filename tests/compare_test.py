@@ -5,8 +5,8 @@ import re
 
 import pytest
 
-from analysis import compare, report
-from sim.controllers import FuzzyController, Passive
+from mrgear.analysis import compare, report
+from mrgear.sim.controllers import FuzzyController, Passive
 
 
 @pytest.fixture(scope="module")

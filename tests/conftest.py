@@ -2,8 +2,8 @@
 
 import pytest
 
-from sim.parameters import load_parameters
-from sim.road import load_scenario
+from mrgear.sim.parameters import load_parameters
+from mrgear.sim.road import load_scenario
 
 
 @pytest.fixture(scope="session")
@@ -23,7 +23,7 @@ def scenario(model):
 
 @pytest.fixture(scope="session")
 def gains(model):
-    from sim.gains import load_gains
+    from mrgear.sim.gains import load_gains
 
     return load_gains(None, model)
 
@@ -31,14 +31,14 @@ def gains(model):
 @pytest.fixture(scope="session")
 def pid(model, gains):
     """The paper's PID + Heaviside law: Table 2 gains and Vmax from params/aircraft10.gains.toml."""
-    from sim.controllers.factory import build
+    from mrgear.sim.controllers.factory import build
 
     return build("pid", model, gains)
 
 
 @pytest.fixture(scope="session")
 def derived():
-    from derive.description import load_model
-    from derive.lagrange import derive
+    from mrgear.derive.description import load_model
+    from mrgear.derive.lagrange import derive
 
     return derive(load_model("aircraft10"))

@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from sim.controllers import ConstantVoltage, ControllerError, FuzzyController, Passive, PIDHeaviside
-from sim.controllers.pid import heaviside_voltage
-from sim.simulate import simulate
+from mrgear.sim.controllers import ConstantVoltage, ControllerError, FuzzyController, Passive, PIDHeaviside
+from mrgear.sim.controllers.pid import heaviside_voltage
+from mrgear.sim.simulate import simulate
 
 
 def test_heaviside_law_three_values():

@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from derive.codegen import generate, generated_paths, render_module, source_hash, stale_models
-from derive.description import ModelDescriptionError, load_model, shipped_models
-from derive.lagrange import derive
-from sim.parameters import load_parameters
+from mrgear.derive.codegen import generate, generated_paths, render_module, source_hash, stale_models
+from mrgear.derive.description import ModelDescriptionError, load_model, shipped_models
+from mrgear.derive.lagrange import derive
+from mrgear.sim.parameters import load_parameters
 
 S = {name: sp.Symbol(name, real=True) for name in (
     "mp1 mp2 mk1 mk2 M I_pitch I_roll mt1 mt2 mt3 kp1 kp2 cp1 cp2 kk1 kk2 ck1 ck2 ks1 ks2 ks3 "
@@ -96,7 +96,7 @@ def test_quarter_car_frequencies_match_closed_form():
     # det(K - w^2 M) = 0: ms mu w^4 - (ks mu + (ks + kt) ms) w^2 + ks kt = 0
     A, B, C = ms * mu, ks * mu + (ks + kt) * ms, ks * kt
     w2 = np.sort([(B - np.sqrt(B * B - 4 * A * C)) / (2 * A), (B + np.sqrt(B * B - 4 * A * C)) / (2 * A)])
-    from analysis.modal import natural_frequencies
+    from mrgear.analysis.modal import natural_frequencies
     np.testing.assert_allclose(natural_frequencies(m).omega, np.sqrt(w2), rtol=1e-12)
 
 
@@ -202,7 +202,7 @@ def test_nonlinear_points_and_offsets_are_refused(tmp_path, expr, message):
 ])
 def test_expressions_are_data_not_code(tmp_path, attack):
     """Attributes, imports, calls, lambdas, comprehensions: refused before SymPy sees them, naming the element."""
-    from derive.expressions import ExpressionError, parse
+    from mrgear.derive.expressions import ExpressionError, parse
     import sympy as sp
 
     with pytest.raises(ExpressionError):
@@ -216,7 +216,7 @@ def test_expressions_are_data_not_code(tmp_path, attack):
 
 
 def test_whitelisted_expression_parses_exactly():
-    from derive.expressions import parse
+    from mrgear.derive.expressions import parse
     import sympy as sp
 
     x, t, b = sp.symbols("x theta b")

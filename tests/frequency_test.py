@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from analysis import frequency as fr
-from analysis import modal
-from analysis import stepped_sine as ssr
+from mrgear.analysis import frequency as fr
+from mrgear.analysis import modal
+from mrgear.analysis import stepped_sine as ssr
 
 
 @pytest.fixture(scope="module")

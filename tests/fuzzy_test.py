@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from sim.controllers import fuzzy as fz
+from mrgear.sim.controllers import fuzzy as fz
 
 GRID = np.meshgrid(np.linspace(-1.0, 1.0, 41), np.linspace(-10.0, 10.0, 41), indexing="ij")
 

@@ -2,9 +2,9 @@
 
 import numpy as np
 
-from analysis import modal
-from analysis.modal_report import derived_symbolic
-from analysis.paper_data import load_printed
+from mrgear.analysis import modal
+from mrgear.analysis.modal_report import derived_symbolic
+from mrgear.analysis.paper_data import load_printed
 
 
 def test_printed_matrix_reproduces_published_frequencies(params):

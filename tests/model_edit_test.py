@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from analysis.cli import main
+from mrgear.analysis.cli import main
 
 ROOT = Path(__file__).resolve().parent.parent
 GAINS = str(ROOT / "params" / "aircraft10.gains.toml")
@@ -103,11 +103,11 @@ def test_stale_or_missing_generated_code_is_refused(tmp_path, capsys, monkeypatc
 @pytest.mark.parametrize("law", ["pid", "skyhook-continuous"])
 def test_a_fourth_force_element_needs_four_gains(law, tmp_path):
     """One place refuses a parameter vector sized for another model."""
-    from sim.controllers import PIDHeaviside, SkyhookContinuous
-    from sim.errors import MrgearError
-    from sim.parameters import load_parameters
-    from sim.road import load_scenario
-    from sim.simulate import simulate
+    from mrgear.sim.controllers import PIDHeaviside, SkyhookContinuous
+    from mrgear.sim.errors import MrgearError
+    from mrgear.sim.parameters import load_parameters
+    from mrgear.sim.road import load_scenario
+    from mrgear.sim.simulate import simulate
 
     params = load_parameters(None, "aircraft10_mr_seat")
     scenario = load_scenario(None, params.numeric())

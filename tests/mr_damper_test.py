@@ -3,7 +3,7 @@
 import numpy as np
 from hypothesis import given, settings, strategies as st
 
-from sim.mr_damper import bouc_wen, bouc_wen_dzdz, sine_response
+from mrgear.sim.mr_damper import bouc_wen, bouc_wen_dzdz, sine_response
 
 freqs = st.floats(0.5, 5.0)
 amps = st.floats(0.001, 0.02)

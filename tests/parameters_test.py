@@ -4,7 +4,7 @@ import re
 
 import pytest
 
-from sim.parameters import ParameterError, default_parameter_file, load_parameters
+from mrgear.sim.parameters import ParameterError, default_parameter_file, load_parameters
 
 
 def edited(tmp_path, old, new):

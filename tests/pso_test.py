@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from sim.pso import PSOSettings, minimize
+from mrgear.sim.pso import PSOSettings, minimize
 
 
 def shifted_rosenbrock(x):

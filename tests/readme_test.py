@@ -6,7 +6,7 @@ import shlex
 import shutil
 from pathlib import Path
 
-from analysis.cli import main
+from mrgear.analysis.cli import main
 
 from .model_edit_test import every_command, header, run_ok
 

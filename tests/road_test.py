@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from sim.road import Bump, ScenarioError, Sine, load_scenario
+from mrgear.sim.road import Bump, ScenarioError, Sine, load_scenario
 
 
 def test_paper_onsets_follow_wheelbase_and_speed(params, scenario):
@@ -25,7 +25,7 @@ def test_velocity_is_the_derivative(component):
 
 def test_bump_file_follows_the_tire_positions(model):
     """The shipped bump meets the front tire at 0.5-0.7 s and both rear tires (a + b)/V = 0.97 s later."""
-    from sim.road import SCENARIOS_DIR
+    from mrgear.sim.road import SCENARIOS_DIR
     sc = load_scenario(SCENARIOS_DIR / "bump.toml", model)
     assert sc.duration == 5.0 and sc.runway.displacement(0.6)[0, 0] == pytest.approx(0.03)
     np.testing.assert_allclose(sc.runway.displacement(0.6 + 0.97)[0], [0.0, 0.03, 0.03], atol=1e-12)

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from sim.road import ISO8608_GD_N0, Event, Roughness, ScenarioError, SpatialRunway, TireLayout, load_scenario
+from mrgear.sim.road import ISO8608_GD_N0, Event, Roughness, ScenarioError, SpatialRunway, TireLayout, load_scenario
 
 
 def test_roughness_variance_follows_the_psd():
@@ -83,8 +83,8 @@ def test_reversing_taxi_is_refused(tmp_path, params):
 
 
 def test_shipped_rough_scenario_runs(params):
-    from sim.road import SCENARIOS_DIR
-    from sim.simulate import simulate
+    from mrgear.sim.road import SCENARIOS_DIR
+    from mrgear.sim.simulate import simulate
     sc = load_scenario(SCENARIOS_DIR / "rough_c.toml", params.numeric())
     r = simulate(params, sc)
     assert r.metrics()["xp1_acc"]["rms"] > 0.5

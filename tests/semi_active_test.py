@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from sim.controllers import (ConstantVoltage, Groundhook, Hybrid, Passive, PassiveOn, SkyhookContinuous,
+from mrgear.sim.controllers import (ConstantVoltage, Groundhook, Hybrid, Passive, PassiveOn, SkyhookContinuous,
                              SkyhookOnOff, design_lqr)
-from sim.simulate import simulate
+from mrgear.sim.simulate import simulate
 
 
 @pytest.fixture(scope="module")
@@ -63,8 +63,8 @@ def test_tunable_vectors_round_trip():
 
 
 def test_lqr_weights_round_trip_and_tune(params, scenario, model):
-    from sim.pso import PSOSettings
-    from sim.tuning import tune_law
+    from mrgear.sim.pso import PSOSettings
+    from mrgear.sim.tuning import tune_law
 
     default = design_lqr(model)
     lo, hi = default.bounds(3)

@@ -5,11 +5,11 @@ import json
 import numpy as np
 import pytest
 
-from analysis.bench import rms_agreement, varied_parameters
-from sim.controllers import ConstantVoltage, FuzzyController, Passive, PIDHeaviside
-from sim.road import Runway, Scenario, TireProfile
-from sim.errors import MrgearError
-from sim.simulate import SimulationDiverged, simulate, simulate_batch
+from mrgear.analysis.bench import rms_agreement, varied_parameters
+from mrgear.sim.controllers import ConstantVoltage, FuzzyController, Passive, PIDHeaviside
+from mrgear.sim.road import Runway, Scenario, TireProfile
+from mrgear.sim.errors import MrgearError
+from mrgear.sim.simulate import SimulationDiverged, simulate, simulate_batch
 
 
 @pytest.fixture(scope="module")
@@ -92,7 +92,7 @@ def test_save_writes_units_and_metrics_atomically(params, scenario, tmp_path):
 
 
 def test_reference_refuses_sampled_controllers(params, scenario):
-    from sim.errors import MrgearError
+    from mrgear.sim.errors import MrgearError
     with pytest.raises(MrgearError, match="constant-voltage laws only"):
         simulate(params, scenario, PIDHeaviside(gains=((1.0, 0.0, 0.0),)), solver="reference")
 
@@ -100,7 +100,7 @@ def test_reference_refuses_sampled_controllers(params, scenario):
 @pytest.mark.parametrize("case", ["amplitude", "stiffness", "mass"])
 def test_a_run_that_cannot_keep_its_accuracy_stops_as_diverged(params, case):
     """Extreme inputs once froze the state and 'succeeded'; now the kernel stops and says when and why."""
-    from sim.road import Sine
+    from mrgear.sim.road import Sine
     amplitude = 1e30 if case == "amplitude" else 0.005
     runway = Runway(tuple(TireProfile((Sine(amplitude, 2.0, 0.1),)) for _ in range(3)))
     p = {"amplitude": params, "stiffness": params.with_values(ks1=1e30), "mass": params.with_values(mt2=1e-30)}[case]

@@ -5,14 +5,14 @@ import json
 import numpy as np
 import pytest
 
-from analysis import sweep
+from mrgear.analysis import sweep
 
 CONTROLLERS = ["passive", "fuzzy"]
 
 
 @pytest.fixture(scope="module")
 def setup():
-    from sim.parameters import default_parameter_file
+    from mrgear.sim.parameters import default_parameter_file
     return sweep.SweepSetup("aircraft10", str(default_parameter_file("aircraft10")), None, 2.0)
 
 

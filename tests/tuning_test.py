@@ -2,13 +2,13 @@
 
 import numpy as np
 
-from sim.pso import PSOSettings
-from sim.tuning import PIDFitness, tune_pid
+from mrgear.sim.pso import PSOSettings
+from mrgear.sim.tuning import PIDFitness, tune_pid
 
 
 def test_passive_like_gains_score_one(params, scenario):
     """Kp = Ki = Kd = 0 with Vmax = 0 is exactly passive: J = 1."""
-    from sim.controllers import PIDHeaviside
+    from mrgear.sim.controllers import PIDHeaviside
     fit = PIDFitness(params, scenario, PIDHeaviside(vmax=0.0))
     assert fit(np.zeros(9))[0] == 1.0
 
