@@ -41,6 +41,8 @@ MATRICES = (
     ("stroke_matrix", "stroke", "S (forces x n): strokes s = S q (extension positive, SPEC §3)."),
     ("top_point_matrix", "top_point", "A (forces x n): displacement of each force element's top point = A q."),
     ("input_position_matrix", "input_position", "x (inputs x 1): longitudinal position of each runway input, m forward."),
+    ("constant_force_matrix", "constant_force", "Q_0 (n x 1): constant generalized forces, gravity and lift (zero without [gravity])."),
+    ("stroke_ground_matrix", "stroke_ground", "S_g (forces x inputs): strokes s = S q + S_g x_g (a tire's stroke includes the ground)."),
 )
 
 
@@ -66,6 +68,13 @@ def _matrix_function(name: str, doc: str, mat: sp.Matrix) -> str:
         lines.append(f"    out[{i}, {j}] = {sp.pycode(expr)}")
     lines.append("    return out")
     return "\n".join(lines) + "\n"
+
+
+def _gravity_literal(desc: ModelDescription) -> dict | None:
+    g = desc.gravity
+    if g is None:
+        return None
+    return {"acceleration": g.acceleration, "lift_factor": g.lift_factor, "lift_on": g.lift_on, "on": list(g.on)}
 
 
 def render_module(model: DerivedModel) -> str:
@@ -101,6 +110,9 @@ def render_module(model: DerivedModel) -> str:
         f"FORCE_LABELS = {tuple(f.label for f in desc.forces)!r}",
         f"FORCE_GEARS = {tuple(f.gear for f in desc.forces)!r}",
         f"FORCE_INPUTS = {tuple(f.input for f in desc.forces)!r}",
+        f"FORCE_KINDS = {tuple(f.kind for f in desc.forces)!r}",
+        "#: [gravity] of the description: parameter names and coordinates (None: no gravity).",
+        f"GRAVITY = {_gravity_literal(desc)!r}",
         "#: (name, group, kind, unit) of every parameter, sorted by name.",
         "PARAMETERS = (",
         *[f"    {(p.name, p.group, p.kind, p.unit)!r}," for p in parameters],

@@ -25,7 +25,16 @@ from .expressions import ExpressionError, linear_terms, parse
 MODELS_DIR = Path(__file__).parent / "models"
 
 #: Parameter kinds and what a valid value of each is (checked by sim.parameters).
-PARAMETER_KINDS = ("mass", "inertia", "stiffness", "damping", "length")
+PARAMETER_KINDS = ("mass", "inertia", "stiffness", "damping", "length", "acceleration", "ratio")
+
+#: What a force element is.  ``mr_damper``: the paper's modified Bouc-Wen damper
+#: (eqs 1-6, the ride models).  The touchdown kinds are evaluated by the drop
+#: kernel (:mod:`sim.drop_kernel`) with their parameters in the parameter file's
+#: ``[element.<name>]`` table: ``tire`` (a tire that can leave the ground; its
+#: ``bottom`` is the runway input), ``oleo`` (polytropic gas spring, quadratic
+#: orifice, end stops) and ``mr_strut`` (gas spring and stops with an MR valve).
+FORCE_KINDS = ("mr_damper", "tire", "oleo", "mr_strut")
+TOUCHDOWN_KINDS = ("tire", "oleo", "mr_strut")
 
 
 class ModelDescriptionError(ValueError):
@@ -99,6 +108,18 @@ class ForceElement:
     latex: str
     gear: str = ""             # the gear it belongs to (figure labels)
     input: str | None = None   # the runway input under its gear (tire selection, runway delay)
+    kind: str = "mr_damper"    # one of FORCE_KINDS
+
+
+@dataclass(frozen=True)
+class Gravity:
+    """Weight and lift (``[gravity]``): a potential ``g sum I_c c`` over the vertical
+    translations ``on`` (z up), and a lift ``lift_factor g sum I_c`` on ``lift_on``."""
+
+    acceleration: str               # parameter name, m/s^2
+    on: tuple[str, ...]             # coordinates that carry weight
+    lift_factor: str | None = None  # parameter name (1 = lift equal to weight, CS/FAR 25.473)
+    lift_on: str | None = None      # the coordinate the lift acts on
 
 
 @dataclass(frozen=True)
@@ -114,6 +135,7 @@ class ModelDescription:
     forces: tuple[ForceElement, ...]
     source: Path
     source_sha256: str
+    gravity: Gravity | None = None
 
 
 #: What a coordinate is for the analysis (figures, metrics, comfort, tuning); "other" when not said.
@@ -133,8 +155,11 @@ TABLE_KEYS = {
     "point": ({"name", "expr"}, {"label"}),
     "spring": ({"name", "stiffness", "between"}, set()),
     "damper": ({"name", "damping", "between"}, set()),
-    "force": ({"name", "top", "bottom"}, {"label", "latex", "gear", "input"}),
+    "force": ({"name", "top", "bottom"}, {"label", "latex", "gear", "input", "kind"}),
+    "gravity": ({"acceleration"}, {"lift_factor", "lift_on", "on"}),
 }
+#: Keys whose value is a list of names rather than a string.
+_LIST_KEYS = {"between", "on"}
 
 
 class _Reader:
@@ -152,14 +177,15 @@ class _Reader:
                 self.fail(f"missing [[{table}]] tables")
             return []
         items = raw[table]
-        if table == "model":
+        single = table in ("model", "gravity")
+        if single:
             items = [items]
         if not isinstance(items, list) or not all(isinstance(i, dict) for i in items):
-            self.fail(f"[{table}] must be {'a table' if table == 'model' else 'an array of tables [[' + table + ']]'}")
+            self.fail(f"[{table}] must be {'a table' if single else 'an array of tables [[' + table + ']]'}")
         need, optional = TABLE_KEYS[table]
         seen = set()
         for number, item in enumerate(items, 1):
-            label = f"[{table}]" if table == "model" else f"[[{table}]] '{item.get('name', f'#{number}')}'"
+            label = f"[{table}]" if single else f"[[{table}]] '{item.get('name', f'#{number}')}'"
             missing = sorted(need - set(item))
             if missing:
                 self.fail(f"{label}: missing key(s) {missing}")
@@ -167,8 +193,10 @@ class _Reader:
             if unknown:
                 self.fail(f"{label}: unknown key(s) {unknown}; allowed: {sorted(need | optional)}")
             for key, value in item.items():
-                if key != "between" and not isinstance(value, str):
+                if key not in _LIST_KEYS and not isinstance(value, str):
                     self.fail(f"{label}: {key} = {value!r}: must be a string")
+            if table == "gravity":
+                continue
             name = item["name"]
             if not _IDENTIFIER.fullmatch(name) or keyword.iskeyword(name) or name in RESERVED_NAMES:
                 self.fail(f"{label}: name '{name}' must be a Python-style identifier (letters, digits, _; not "
@@ -296,8 +324,16 @@ def load_model(name_or_path: str | Path) -> ModelDescription:
         ground = f.get("input", _input_under(f["bottom"], springs + dampers, input_names))
         if ground is not None and ground not in input_names:
             check.fail(f"{label}: input = '{ground}' is not a declared [[input]]")
+        kind = check.choice(f, "force", "kind", FORCE_KINDS, "mr_damper")
+        if kind == "tire":
+            if f["bottom"] not in input_names:
+                check.fail(f"{label}: a tire's bottom must be a runway [[input]] (the ground), not '{f['bottom']}'")
+            ground = f["bottom"]
+        elif f["top"] in input_names or f["bottom"] in input_names:
+            check.fail(f"{label}: only a kind = \"tire\" element may end on a runway input")
         forces.append(ForceElement(f["name"], f["top"], f["bottom"], f.get("label", f["name"]),
-                                   f.get("latex", f["name"]), f.get("gear", f.get("label", f["name"])), ground))
+                                   f.get("latex", f["name"]), f.get("gear", f.get("label", f["name"])), ground, kind))
+    gravity = _gravity(raw, check, parameter_symbols, coordinates) if "gravity" in raw else None
 
     return ModelDescription(
         name=head["name"],
@@ -311,7 +347,26 @@ def load_model(name_or_path: str | Path) -> ModelDescription:
         forces=tuple(forces),
         source=path,
         source_sha256=hashlib.sha256(raw_bytes).hexdigest(),
+        gravity=gravity,
     )
+
+
+def _gravity(raw: dict, check: _Reader, parameters: dict, coordinates: tuple[Coordinate, ...]) -> Gravity:
+    """The [gravity] table: weight on the vertical translations, lift on one coordinate."""
+    table = check.entries(raw, "gravity")[0]
+    names = [c.name for c in coordinates]
+    for key in ("acceleration", "lift_factor"):
+        if key in table and table[key] not in parameters:
+            check.fail(f"[gravity] {key} = '{table[key]}' is not a declared parameter")
+    on = table.get("on", [c.name for c in coordinates if c.unit == "m"])
+    if not isinstance(on, list) or not all(isinstance(c, str) for c in on) or not on:
+        check.fail(f"[gravity] on = {on!r}: must be a non-empty list of coordinate names")
+    stray = [c for c in on + [table.get("lift_on", names[0])] if c not in names]
+    if stray:
+        check.fail(f"[gravity] unknown coordinate(s) {stray}")
+    if ("lift_factor" in table) != ("lift_on" in table):
+        check.fail("[gravity] lift_factor and lift_on go together")
+    return Gravity(table["acceleration"], tuple(on), table.get("lift_factor"), table.get("lift_on"))
 
 
 def _input_under(bottom: str, elements, inputs: set[str]) -> str | None:

@@ -5,6 +5,8 @@ Given a :class:`~derive.description.ModelDescription`, build
 * kinetic energy ``T = 1/2 sum_i I_i qdot_i^2``,
 * potential energy ``V = 1/2 sum_springs k (end1 - end2)^2``,
 * Rayleigh dissipation ``D = 1/2 sum_dampers c (d/dt(end1 - end2))^2``,
+* with a ``[gravity]`` table, the weight's potential ``g sum_on I_c c`` and the
+  lift ``L g sum_on I_c`` as a generalized force on its coordinate,
 
 apply the paper's eq. (9),
 
@@ -14,7 +16,10 @@ with the generalized forces of the force elements from virtual work
 (``Q = -F ds/dq`` for stroke ``s = top - bottom``, SPEC §3), and read off the
 linear structure
 
-    M qddot + C qdot + K q = B_F F + B_g x_g + B_gd x_g'.
+    M qddot + C qdot + K q = B_F F + B_g x_g + B_gd x_g' + Q_0,
+
+with ``Q_0`` the constant generalized forces (gravity and lift; zero without
+``[gravity]``).
 
 Everything is symbolic in the parameters; numbers come later, at call time.
 """
@@ -64,6 +69,8 @@ class DerivedModel:
     stroke: sp.Matrix
     top_point: sp.Matrix
     input_position: sp.Matrix
+    constant_force: sp.Matrix
+    stroke_ground: sp.Matrix
 
 
 def derive(desc: ModelDescription) -> DerivedModel:
@@ -81,13 +88,20 @@ def derive(desc: ModelDescription) -> DerivedModel:
     endpoint |= {i.name: gf for i, gf in zip(desc.inputs, g_fun)}
     endpoint |= {p.name: p.expr.subs(to_time) for p in desc.points}
 
-    T = sum(sp.Rational(1, 2) * par[c.inertia] * qf.diff(t) ** 2 for c, qf in zip(desc.coordinates, q_fun))
-    V = sum(sp.Rational(1, 2) * par[s.coefficient] * (endpoint[s.ends[0]] - endpoint[s.ends[1]]) ** 2 for s in desc.springs)
-    D = sum(
-        sp.Rational(1, 2) * par[d.coefficient] * (endpoint[d.ends[0]] - endpoint[d.ends[1]]).diff(t) ** 2
-        for d in desc.dampers
-    )
+    zero = sp.Integer(0)  # the start of every sum: a model may have no springs or no dampers
+    T = sum((sp.Rational(1, 2) * par[c.inertia] * qf.diff(t) ** 2 for c, qf in zip(desc.coordinates, q_fun)), zero)
+    V = sum((sp.Rational(1, 2) * par[s.coefficient] * (endpoint[s.ends[0]] - endpoint[s.ends[1]]) ** 2
+             for s in desc.springs), zero)
+    D = sum((sp.Rational(1, 2) * par[d.coefficient] * (endpoint[d.ends[0]] - endpoint[d.ends[1]]).diff(t) ** 2
+             for d in desc.dampers), zero)
     strokes = [endpoint[f.top] - endpoint[f.bottom] for f in desc.forces]
+    lift = {}
+    if desc.gravity is not None:
+        g = par[desc.gravity.acceleration]
+        weighed = {c.name: (par[c.inertia], qf) for c, qf in zip(desc.coordinates, q_fun)}
+        V += sum(g * weighed[c][0] * weighed[c][1] for c in desc.gravity.on)
+        if desc.gravity.lift_on is not None:
+            lift[desc.gravity.lift_on] = par[desc.gravity.lift_factor] * g * sum(weighed[c][0] for c in desc.gravity.on)
 
     # Plain symbols for q, q', q'', xg, xg' so that jacobians are ordinary derivatives.
     q = [sp.Symbol(c.name, real=True) for c in desc.coordinates]
@@ -109,10 +123,10 @@ def derive(desc: ModelDescription) -> DerivedModel:
 
     equations = []
     lhs_list = []
-    for qf in q_fun:
+    for c, qf in zip(desc.coordinates, q_fun):
         lhs = (T.diff(qf.diff(t))).diff(t) - T.diff(qf) + V.diff(qf) + D.diff(qf.diff(t))
-        # Virtual work of the force elements: delta W = -F delta s.
-        Q = sum(-F * s.diff(qf) for F, s in zip(forces, strokes))
+        # Virtual work of the force elements: delta W = -F delta s; the lift does L g m delta q.
+        Q = sum((-F * s.diff(qf) for F, s in zip(forces, strokes)), zero) + lift.get(c.name, zero)
         lhs_p, Q_p = sp.expand(to_plain(lhs)), sp.expand(to_plain(Q))
         equations.append(sp.Eq(lhs_p, Q_p))
         lhs_list.append(lhs_p - Q_p)
@@ -124,12 +138,13 @@ def derive(desc: ModelDescription) -> DerivedModel:
     force_input = -residual.jacobian(forces)
     ground_displacement_input = -residual.jacobian(xg) if xg else sp.zeros(len(q), 0)
     ground_velocity_input = -residual.jacobian(xgd) if xgd else sp.zeros(len(q), 0)
+    constant_force = -residual.subs({s: 0 for s in q + qd + qdd + xg + xgd + forces})
 
     # The model is linear by construction; prove it rather than assume it.
     rebuilt = (
         mass * sp.Matrix(qdd) + damping * sp.Matrix(qd) + stiffness * sp.Matrix(q)
         - force_input * sp.Matrix(forces)
-        - ground_displacement_input * sp.Matrix(xg) - ground_velocity_input * sp.Matrix(xgd)
+        - ground_displacement_input * sp.Matrix(xg) - ground_velocity_input * sp.Matrix(xgd) - constant_force
     )
     if sp.expand(rebuilt - residual) != sp.zeros(len(q), 1):
         raise ValueError(f"model '{desc.name}': equations of motion are not linear in the states")
@@ -138,9 +153,12 @@ def derive(desc: ModelDescription) -> DerivedModel:
     point_displacement = sp.Matrix(points_plain).jacobian(q) if points_plain else sp.zeros(0, len(q))
     strokes_plain = sp.Matrix([to_plain(s) for s in strokes])
     tops_plain = sp.Matrix([to_plain(endpoint[f.top]) for f in desc.forces])
-    for name, mat in (("stroke", strokes_plain), ("top point", tops_plain)):
-        if any(sym in mat.free_symbols for sym in xg):
-            raise ValueError(f"model '{desc.name}': a force element's {name} depends on a runway input")
+    # Only a tire's stroke may depend on the ground under it (the description checks which ends it has).
+    stroke_ground = strokes_plain.jacobian(xg) if xg and desc.forces else sp.zeros(len(desc.forces), len(xg))
+    for f, row, top in zip(desc.forces, strokes_plain, tops_plain):
+        for name, expr in (("stroke", row), ("top point", top)):
+            if f.kind != "tire" and any(sym in expr.free_symbols for sym in xg):
+                raise ValueError(f"model '{desc.name}': force element '{f.name}': its {name} depends on a runway input")
 
     return DerivedModel(
         description=desc, T=to_plain(T), V=to_plain(V), D=to_plain(D), equations=equations,
@@ -148,6 +166,8 @@ def derive(desc: ModelDescription) -> DerivedModel:
         mass=mass, damping=damping, stiffness=stiffness, force_input=force_input,
         ground_displacement_input=ground_displacement_input, ground_velocity_input=ground_velocity_input,
         point_displacement=point_displacement,
-        stroke=strokes_plain.jacobian(q), top_point=tops_plain.jacobian(q),
+        stroke=strokes_plain.jacobian(q) if desc.forces else sp.zeros(0, len(q)),
+        top_point=tops_plain.jacobian(q) if desc.forces else sp.zeros(0, len(q)),
         input_position=sp.Matrix(len(desc.inputs), 1, [i.position for i in desc.inputs]),
+        constant_force=constant_force, stroke_ground=stroke_ground,
     )

@@ -3,7 +3,7 @@
 GENERATED FILE - DO NOT EDIT.  Regenerate with `make derive` (`mrgear derive`).
 Generator:   mrgear derive/codegen.py
 Source:      aircraft10.toml
-Source hash: ab9d23400edd87a12d0f3a186e2f1d6aa1c2d395f37b9c041d93c9390af0ed2c
+Source hash: c7dc61ab7133181ea38da07c21ed7dc1d20d336afc46f4e2d85b376a841479c9
 SymPy:       1.14.0
 """
 
@@ -12,7 +12,7 @@ from collections.abc import Mapping
 import numpy as np
 
 MODEL_NAME = "aircraft10"
-SOURCE_SHA256 = "ab9d23400edd87a12d0f3a186e2f1d6aa1c2d395f37b9c041d93c9390af0ed2c"
+SOURCE_SHA256 = "c7dc61ab7133181ea38da07c21ed7dc1d20d336afc46f4e2d85b376a841479c9"
 SYMPY_VERSION = "1.14.0"
 COORDINATES = ('xp1', 'xp2', 'xk1', 'xk2', 'x', 'theta', 'beta', 'xt1', 'xt2', 'xt3')
 COORDINATE_LABELS = ('pilot 1', 'pilot 2', 'seat 1', 'seat 2', 'bounce', 'pitch', 'roll', 'front gear', 'rear-left gear', 'rear-right gear')
@@ -26,6 +26,9 @@ FORCES = ('front', 'rear_left', 'rear_right')
 FORCE_LABELS = ('front MR damper', 'rear-left MR damper', 'rear-right MR damper')
 FORCE_GEARS = ('front gear', 'rear-left gear', 'rear-right gear')
 FORCE_INPUTS = ('xg1', 'xg2', 'xg3')
+FORCE_KINDS = ('mr_damper', 'mr_damper', 'mr_damper')
+#: [gravity] of the description: parameter names and coordinates (None: no gravity).
+GRAVITY = None
 #: (name, group, kind, unit) of every parameter, sorted by name.
 PARAMETERS = (
     ('I_pitch', 'airframe', 'inertia', 'kg m^2'),
@@ -341,6 +344,18 @@ def input_position_matrix(p: Mapping[str, float]) -> np.ndarray:
     return out
 
 
+def constant_force_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """Q_0 (n x 1): constant generalized forces, gravity and lift (zero without [gravity])."""
+    out = np.zeros((10, 1))
+    return out
+
+
+def stroke_ground_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """S_g (forces x inputs): strokes s = S q + S_g x_g (a tire's stroke includes the ground)."""
+    out = np.zeros((3, 3))
+    return out
+
+
 #: M, C, K as SymPy strings (sympify them), for symbolic comparisons.
 SYMBOLIC = {
     "mass": (
@@ -395,4 +410,6 @@ def matrices(p: Mapping[str, float]) -> dict[str, np.ndarray]:
         "stroke": stroke_matrix(p),
         "top_point": top_point_matrix(p),
         "input_position": input_position_matrix(p),
+        "constant_force": constant_force_matrix(p),
+        "stroke_ground": stroke_ground_matrix(p),
     }

@@ -3,7 +3,7 @@
 GENERATED FILE - DO NOT EDIT.  Regenerate with `make derive` (`mrgear derive`).
 Generator:   mrgear derive/codegen.py
 Source:      aircraft10_mr_seat.toml
-Source hash: 33c2e4ab203899f0be72e791b8368333f89355ad20f55cf0368c7f7e2784d6e7
+Source hash: 0032bf0ab29caa3a870433707617b122547fecc01245d43921542fda5fa856ee
 SymPy:       1.14.0
 """
 
@@ -12,7 +12,7 @@ from collections.abc import Mapping
 import numpy as np
 
 MODEL_NAME = "aircraft10_mr_seat"
-SOURCE_SHA256 = "33c2e4ab203899f0be72e791b8368333f89355ad20f55cf0368c7f7e2784d6e7"
+SOURCE_SHA256 = "0032bf0ab29caa3a870433707617b122547fecc01245d43921542fda5fa856ee"
 SYMPY_VERSION = "1.14.0"
 COORDINATES = ('xp1', 'xp2', 'xk1', 'xk2', 'x', 'theta', 'beta', 'xt1', 'xt2', 'xt3')
 COORDINATE_LABELS = ('pilot 1', 'pilot 2', 'seat 1', 'seat 2', 'bounce', 'pitch', 'roll', 'front gear', 'rear-left gear', 'rear-right gear')
@@ -26,6 +26,9 @@ FORCES = ('front', 'rear_left', 'rear_right', 'seat1_mr')
 FORCE_LABELS = ('front MR damper', 'rear-left MR damper', 'rear-right MR damper', 'seat 1 MR damper')
 FORCE_GEARS = ('front gear', 'rear-left gear', 'rear-right gear', 'seat 1 mount')
 FORCE_INPUTS = ('xg1', 'xg2', 'xg3', None)
+FORCE_KINDS = ('mr_damper', 'mr_damper', 'mr_damper', 'mr_damper')
+#: [gravity] of the description: parameter names and coordinates (None: no gravity).
+GRAVITY = None
 #: (name, group, kind, unit) of every parameter, sorted by name.
 PARAMETERS = (
     ('I_pitch', 'airframe', 'inertia', 'kg m^2'),
@@ -352,6 +355,18 @@ def input_position_matrix(p: Mapping[str, float]) -> np.ndarray:
     return out
 
 
+def constant_force_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """Q_0 (n x 1): constant generalized forces, gravity and lift (zero without [gravity])."""
+    out = np.zeros((10, 1))
+    return out
+
+
+def stroke_ground_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """S_g (forces x inputs): strokes s = S q + S_g x_g (a tire's stroke includes the ground)."""
+    out = np.zeros((4, 3))
+    return out
+
+
 #: M, C, K as SymPy strings (sympify them), for symbolic comparisons.
 SYMBOLIC = {
     "mass": (
@@ -406,4 +421,6 @@ def matrices(p: Mapping[str, float]) -> dict[str, np.ndarray]:
         "stroke": stroke_matrix(p),
         "top_point": top_point_matrix(p),
         "input_position": input_position_matrix(p),
+        "constant_force": constant_force_matrix(p),
+        "stroke_ground": stroke_ground_matrix(p),
     }

@@ -3,7 +3,7 @@
 GENERATED FILE - DO NOT EDIT.  Regenerate with `make derive` (`mrgear derive`).
 Generator:   mrgear derive/codegen.py
 Source:      quarter_car.toml
-Source hash: 71c715577dd34c8b09fba400b308bbaa086cf9fd16536e19d344cc17ca20aa7b
+Source hash: 3837720009a79cd6aab448c1d4749acb603c5fe0e874b28ddbcd85b347da072e
 SymPy:       1.14.0
 """
 
@@ -12,7 +12,7 @@ from collections.abc import Mapping
 import numpy as np
 
 MODEL_NAME = "quarter_car"
-SOURCE_SHA256 = "71c715577dd34c8b09fba400b308bbaa086cf9fd16536e19d344cc17ca20aa7b"
+SOURCE_SHA256 = "3837720009a79cd6aab448c1d4749acb603c5fe0e874b28ddbcd85b347da072e"
 SYMPY_VERSION = "1.14.0"
 COORDINATES = ('zs', 'zu')
 COORDINATE_LABELS = ('body', 'wheel')
@@ -26,6 +26,9 @@ FORCES = ('mr',)
 FORCE_LABELS = ('MR damper',)
 FORCE_GEARS = ('MR damper',)
 FORCE_INPUTS = ('zr',)
+FORCE_KINDS = ('mr_damper',)
+#: [gravity] of the description: parameter names and coordinates (None: no gravity).
+GRAVITY = None
 #: (name, group, kind, unit) of every parameter, sorted by name.
 PARAMETERS = (
     ('cs', 'suspension', 'damping', 'N s/m'),
@@ -124,6 +127,18 @@ def input_position_matrix(p: Mapping[str, float]) -> np.ndarray:
     return out
 
 
+def constant_force_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """Q_0 (n x 1): constant generalized forces, gravity and lift (zero without [gravity])."""
+    out = np.zeros((2, 1))
+    return out
+
+
+def stroke_ground_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """S_g (forces x inputs): strokes s = S q + S_g x_g (a tire's stroke includes the ground)."""
+    out = np.zeros((1, 1))
+    return out
+
+
 #: M, C, K as SymPy strings (sympify them), for symbolic comparisons.
 SYMBOLIC = {
     "mass": (
@@ -154,4 +169,6 @@ def matrices(p: Mapping[str, float]) -> dict[str, np.ndarray]:
         "stroke": stroke_matrix(p),
         "top_point": top_point_matrix(p),
         "input_position": input_position_matrix(p),
+        "constant_force": constant_force_matrix(p),
+        "stroke_ground": stroke_ground_matrix(p),
     }
