@@ -54,7 +54,18 @@ SCHEMAS = {
     "passive-on": LawSchema(per_force=(("voltage", 0.0, VOLTAGE_MAX),)),
     "lqr": LawSchema(per_force=(_VMAX,), law_wide=(("force_weight", 0.0, None),),
                      per_coordinate=(("output_scales", 0.0, None),)),
+    # touchdown (sim.drop): track the constant push that stops `mass` within stroke_fraction of the stroke
+    "force-tracking": LawSchema(per_force=(("mass", 1e-6, None), _VMAX),
+                                law_wide=(("stroke_fraction", 0.05, 1.0), ("gain", 0.0, None))),
 }
+
+#: Force element kinds a voltage law drives (the others, tires and oleo struts, take no voltage).
+CONTROLLED_KINDS = ("mr_damper", "mr_strut")
+
+
+def controlled_forces(model) -> tuple[str, ...]:
+    """The force elements of ``model`` (a NumericModel) that take a voltage, model order."""
+    return tuple(f for f, k in zip(model.forces, model.force_kinds) if k in CONTROLLED_KINDS)
 
 
 @dataclass(frozen=True)
@@ -149,7 +160,7 @@ def load_gains(path: str | Path | None, model) -> Gains:
     if not path.is_file():
         if explicit:
             raise GainsError(f"{source}: gains file not found")
-        return Gains(f"{source} (none)", tuple(model.forces))
+        return Gains(f"{source} (none)", controlled_forces(model))
     raw = read_toml(path, GainsError)
     unknown = sorted(set(raw) - set(SCHEMAS))
     if unknown:
@@ -158,8 +169,8 @@ def load_gains(path: str | Path | None, model) -> Gains:
     for law, table in raw.items():
         if not isinstance(table, dict):
             raise GainsError(f"{source}: {law} must be a table [{law}]")
-        laws[law] = _law(source, law, table, tuple(model.forces), tuple(model.coordinates))
-    return Gains(source, tuple(model.forces), laws)
+        laws[law] = _law(source, law, table, controlled_forces(model), tuple(model.coordinates))
+    return Gains(source, controlled_forces(model), laws)
 
 
 def render_gains(law: LawGains, forces: tuple[str, ...], header: str = "") -> str:

@@ -84,8 +84,9 @@ class Roles:
 class NumericModel:
     """The numeric matrices of a model for one parameter set.
 
-    ``M qdd + C qd + K q = B_F F + B_g xg + B_gd xg'``; outputs
-    ``points = P q``, ``strokes = S q``, damper top points ``A q``.
+    ``M qdd + C qd + K q = B_F F + B_g xg + B_gd xg' + Q0``; outputs
+    ``points = P q``, ``strokes = S q + S_g xg``, force element top points ``A q``.
+    ``Q0`` (gravity and lift) and ``S_g`` (a tire's ground) are zero in ride models.
     """
 
     name: str
@@ -112,6 +113,9 @@ class NumericModel:
     P: np.ndarray
     S: np.ndarray
     A_top: np.ndarray
+    Q0: np.ndarray
+    S_g: np.ndarray
+    force_kinds: tuple[str, ...]
 
     @property
     def n(self) -> int:
@@ -119,6 +123,11 @@ class NumericModel:
 
     def index(self, coordinate: str) -> int:
         return self.coordinates.index(coordinate)
+
+    @property
+    def is_touchdown(self) -> bool:
+        """Whether the model has touchdown force elements (tires, struts) or gravity: a drop model."""
+        return any(k != "mr_damper" for k in self.force_kinds) or bool(np.any(self.Q0))
 
     @property
     def roles(self) -> Roles:
@@ -148,4 +157,5 @@ def numeric_model(name: str, values: dict[str, float]) -> NumericModel:
         M=m["mass"], C=m["damping"], K=m["stiffness"], B_F=m["force_input"],
         B_g=m["ground_displacement_input"], B_gd=m["ground_velocity_input"],
         P=m["point_displacement"], S=m["stroke"], A_top=m["top_point"],
+        Q0=m["constant_force"][:, 0], S_g=m["stroke_ground"], force_kinds=mod.FORCE_KINDS,
     )

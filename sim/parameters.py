@@ -8,7 +8,7 @@ file, the key and the value.  Nothing is silently defaulted.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields
 from pathlib import Path
 
 import numpy as np
@@ -73,13 +73,29 @@ _DAMPER_NONNEGATIVE = {"c0b", "c1b", "alpha_b"}  # voltage sensitivities may be 
 
 @dataclass(frozen=True)
 class ModelParameters:
-    """Everything numeric about one model: structural values, damper, scaling."""
+    """Everything numeric about one model: structural values, damper, scaling, touchdown elements.
+
+    ``damper`` is the [mr_damper] table (None when the model has no ``mr_damper``
+    element); ``force_scaling`` has one factor per force element (1 for the
+    touchdown kinds); ``elements`` maps each touchdown element to its
+    parameters (:mod:`sim.force_elements`).
+    """
 
     model: str
     source: str
     values: dict[str, float]
-    damper: MRDamperParams
-    force_scaling: np.ndarray  # one factor per force element, model order
+    damper: MRDamperParams | None
+    force_scaling: np.ndarray
+    elements: dict = field(default_factory=dict)
+
+    def element_rows(self) -> np.ndarray:
+        """One compiled parameter row per force element, model order (sim.force_elements)."""
+        from .force_elements import element_row
+
+        kinds = load_generated(self.model).FORCE_KINDS
+        names = load_generated(self.model).FORCES
+        return np.array([element_row(kind, self.elements.get(name), scale, self.damper)
+                         for name, kind, scale in zip(names, kinds, self.force_scaling)]).reshape(len(names), -1)
 
     def numeric(self) -> NumericModel:
         return numeric_model(self.model, self.values)
@@ -98,7 +114,7 @@ class ModelParameters:
         kinds = {name: kind for name, _, kind, _ in load_generated(self.model).PARAMETERS}
         for key, value in changes.items():
             _check_value(self.source, "override", key, value, kinds[key])
-        return ModelParameters(self.model, self.source, values, self.damper, self.force_scaling)
+        return ModelParameters(self.model, self.source, values, self.damper, self.force_scaling, self.elements)
 
 
 def _number(source: str, group: str, key: str, value) -> float:
@@ -110,10 +126,10 @@ def _number(source: str, group: str, key: str, value) -> float:
 
 
 def _check_value(source: str, group: str, key: str, value: float, kind: str) -> None:
-    if kind in ("mass", "inertia", "stiffness", "damping") and not value > 0:
+    if kind in ("mass", "inertia", "stiffness", "damping", "acceleration") and not value > 0:
         raise ParameterError(f"{source}: [{group}] {key} = {value!r}: a {kind} must be positive")
-    if kind == "length" and value < 0:
-        raise ParameterError(f"{source}: [{group}] {key} = {value!r}: a length must not be negative")
+    if kind in ("length", "ratio") and value < 0:
+        raise ParameterError(f"{source}: [{group}] {key} = {value!r}: a {kind} must not be negative")
 
 
 def _check_keys(source: str, group: str, table: dict, expected: list[str]) -> None:
@@ -149,7 +165,11 @@ def load_parameters(path: str | Path | None = None, model: str = "aircraft10") -
     groups: dict[str, list[tuple[str, str]]] = {}
     for name, group, kind, _unit in generated.PARAMETERS:
         groups.setdefault(group, []).append((name, kind))
-    expected_groups = sorted(groups) + ["gear_force_scaling", "mr_damper"]
+    kinds = dict(zip(generated.FORCES, getattr(generated, "FORCE_KINDS", ("mr_damper",) * len(generated.FORCES))))
+    dampers = [name for name, kind in kinds.items() if kind == "mr_damper"]
+    touchdown = [name for name, kind in kinds.items() if kind != "mr_damper"]
+    expected_groups = sorted(groups) + (["gear_force_scaling", "mr_damper"] if dampers else []) + (
+        ["element"] if touchdown else [])
     for group in expected_groups:
         if group not in raw:
             raise ParameterError(f"{source}: missing table [{group}]")
@@ -167,24 +187,52 @@ def load_parameters(path: str | Path | None = None, model: str = "aircraft10") -
             _check_value(source, group, name, value, kind)
             values[name] = value
 
-    damper_keys = [f.name for f in fields(MRDamperParams)]
-    _check_keys(source, "mr_damper", raw["mr_damper"], damper_keys)
-    damper_values = {}
-    for key in damper_keys:
-        value = _number(source, "mr_damper", key, raw["mr_damper"][key])
-        if key in _DAMPER_NONNEGATIVE and value < 0:
-            raise ParameterError(f"{source}: [mr_damper] {key} = {value!r}: must not be negative")
-        if key not in _DAMPER_SIGN_FREE | _DAMPER_NONNEGATIVE and not value > 0:
-            raise ParameterError(f"{source}: [mr_damper] {key} = {value!r}: must be positive")
-        damper_values[key] = value
-
-    forces = list(generated.FORCES)
-    _check_keys(source, "gear_force_scaling", raw["gear_force_scaling"], forces)
+    damper = _damper(source, "mr_damper", raw["mr_damper"]) if dampers else None
     scaling = []
-    for name in forces:
-        value = _number(source, "gear_force_scaling", name, raw["gear_force_scaling"][name])
+    if dampers:
+        _check_keys(source, "gear_force_scaling", raw["gear_force_scaling"], dampers)
+    for name in generated.FORCES:
+        value = _number(source, "gear_force_scaling", name, raw["gear_force_scaling"][name]) if name in dampers else 1.0
         if not value > 0:
             raise ParameterError(f"{source}: [gear_force_scaling] {name} = {value!r}: must be positive")
         scaling.append(value)
+    elements = _elements(source, raw.get("element", {}), {n: kinds[n] for n in touchdown}) if touchdown else {}
+    return ModelParameters(model, source, values, damper, np.array(scaling), elements)
 
-    return ModelParameters(model, source, values, MRDamperParams(**damper_values), np.array(scaling))
+
+def _damper(source: str, group: str, table, valve: bool = False) -> MRDamperParams:
+    """A modified Bouc-Wen table ([mr_damper], or an MR strut's valve, whose k1 may be 0: the gas is its spring)."""
+    if not isinstance(table, dict):
+        raise ParameterError(f"{source}: [{group}] must be a table")
+    damper_keys = [f.name for f in fields(MRDamperParams)]
+    _check_keys(source, group, table, damper_keys)
+    nonnegative = _DAMPER_NONNEGATIVE | ({"k1"} if valve else set())
+    damper_values = {}
+    for key in damper_keys:
+        value = _number(source, group, key, table[key])
+        if key in nonnegative and value < 0:
+            raise ParameterError(f"{source}: [{group}] {key} = {value!r}: must not be negative")
+        if key not in _DAMPER_SIGN_FREE | nonnegative and not value > 0:
+            raise ParameterError(f"{source}: [{group}] {key} = {value!r}: must be positive")
+        damper_values[key] = value
+    return MRDamperParams(**damper_values)
+
+
+def _elements(source: str, tables: dict, kinds: dict[str, str]) -> dict:
+    """The [element.<name>] tables of the touchdown force elements, one per element."""
+    from .force_elements import ElementParameterError, element_params
+
+    missing = sorted(set(kinds) - set(tables))
+    if missing:
+        raise ParameterError(f"{source}: missing table(s) {[f'element.{n}' for n in missing]} "
+                             f"(kinds {[kinds[n] for n in missing]})")
+    unknown = sorted(set(tables) - set(kinds))
+    if unknown:
+        raise ParameterError(f"{source}: unknown table(s) {[f'element.{n}' for n in unknown]}; the model's touchdown "
+                             f"elements are {sorted(kinds)}")
+    try:
+        return {name: element_params(source, name, kind, tables[name],
+                                     lambda group, table: _damper(source, group, table, valve=True))
+                for name, kind in kinds.items()}
+    except ElementParameterError as err:
+        raise ParameterError(str(err)) from None

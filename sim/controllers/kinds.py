@@ -1,4 +1,4 @@
-"""Controller kinds understood by the compiled kernel (sim.kernel._control)."""
+"""Controller kinds understood by the compiled kernels (sim.kernel._control, sim.drop_kernel._control)."""
 
 CONSTANT = 0
 PID_HEAVISIDE = 1
@@ -8,6 +8,7 @@ SKYHOOK_CONTINUOUS = 4
 GROUNDHOOK = 5
 HYBRID = 6
 LQR_CLIPPED = 7
+FORCE_TRACKING = 8  # touchdown only (sim.drop_kernel._control)
 
 
 def param_length(kind: int, n: int, nf: int, ng: int) -> int:
@@ -22,4 +23,5 @@ def param_length(kind: int, n: int, nf: int, ng: int) -> int:
         GROUNDHOOK: nf,
         HYBRID: 1 + 2 * nf,
         LQR_CLIPPED: nf + nf * 2 * n + n * ng,
+        FORCE_TRACKING: 2 * nf + 2,
     }[kind]

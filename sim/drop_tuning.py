@@ -1,0 +1,74 @@
+"""PSO tuning of the force-tracking touchdown law against efficiency and peak load at several sink speeds.
+
+Particles are ``[mass factor, stroke fraction, gain (V/kN)]``: every MR element
+tracks the push that stops ``mass factor x`` its share of the weight within
+``stroke fraction`` of its stroke (:mod:`sim.drop_kernel`).  The fitness, to
+minimise, over the sink speeds ``s``::
+
+    J = mean_s (1 - efficiency_s) + 0.5 mean_s (peak strut force_s / peak at 0 V_s) + 10 [any drop bottomed]
+
+so a law that stops within the stroke, at a low and flat strut force, wins.
+Every particle's drops run in one parallel batch (sim.drop.run_drops).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .drop import DropCase, DropLaw, DropSetup, controlled_forces_of, law, run_drops
+from .controllers.kinds import FORCE_TRACKING
+from .gains import LawGains
+from .pso import PSOResult, PSOSettings, minimize
+
+LOWER = np.array([0.3, 0.5, 0.01])
+UPPER = np.array([4.0, 1.0, 5.0])
+BOTTOMING_PENALTY = 10.0
+PEAK_WEIGHT = 0.5
+
+
+@dataclass
+class TouchdownTuning:
+    gains: LawGains
+    pso: PSOResult
+    fitness: float
+
+
+def _law(drop: DropSetup, x: np.ndarray, vmax: float) -> DropLaw:
+    base = law("force-tracking", drop)
+    nf = drop.nf
+    params = base.params.copy()
+    params[:nf] = np.where(params[:nf] > 0, vmax, 0.0)
+    params[nf:2 * nf] *= x[0]
+    params[2 * nf], params[2 * nf + 1] = x[1], x[2]
+    return DropLaw("force-tracking", FORCE_TRACKING, params)
+
+
+def tune_force_tracking(drop: DropSetup, sinks: list[float], settings: PSOSettings = PSOSettings(particles=20,
+                        iterations=20), duration: float = 0.6, vmax: float = 5.0,
+                        progress: bool = True) -> TouchdownTuning:
+    """Tune the force-tracking law on ``drop`` at the sink speeds ``sinks`` (m/s)."""
+    cases = [DropCase(s) for s in sinks]
+    passive = run_drops(drop, cases, [law("passive", drop)], duration=duration)
+    reference_peak = np.array([r.summary()["strut_force_max_N"] for r in passive])
+
+    def fitness(X: np.ndarray) -> np.ndarray:
+        laws = [_law(drop, x, vmax) for x in X]
+        results = run_drops(drop, cases, laws, duration=duration)
+        J = np.zeros(len(X))
+        for k in range(len(cases)):
+            for p in range(len(X)):
+                s = results[k * len(X) + p].summary()
+                J[p] += ((1.0 - s["efficiency"]) + PEAK_WEIGHT * s["strut_force_max_N"] / reference_peak[k]) / len(cases)
+                J[p] += BOTTOMING_PENALTY * s["bottomed"]
+        return J
+
+    result = minimize(fitness, LOWER, UPPER, settings, progress=progress, label="PSO force-tracking")
+    best = _law(drop, result.best_x, vmax)
+    nf = drop.nf
+    per_force = {f: {"mass": float(best.params[nf + i]), "vmax": float(best.params[i])}
+                 for i, f in enumerate(drop.forces) if f in controlled_forces_of(drop)}
+    gains = LawGains("force-tracking", per_force,
+                     {"stroke_fraction": float(result.best_x[1]), "gain": float(result.best_x[2])})
+    return TouchdownTuning(gains, result, float(result.best_f))
