@@ -53,8 +53,30 @@ def _best_of(fn, repeats: int) -> float:
     return best
 
 
+def drop_bench(model: str, repeats: int, skip_reference: bool) -> dict:
+    """One 1 s drop at 3.05 m/s and 0 V on the drop kernel, and on the scipy reference (Radau), side by side."""
+    from mrgear.sim.drop import DropCase, law, run_drops, setup
+    from mrgear.sim.drop_reference import reference_drop
+    from mrgear.sim.parameters import load_parameters
+
+    drop = setup(load_parameters(None, model))
+    case = DropCase(3.05)
+    run = lambda: run_drops(drop, [case], [law("passive", drop)], duration=1.0)
+    run()  # compile (or load the cache) outside the timing
+    single = _best_of(run, repeats)
+    results = {"drop_model": model, "drop_run_s": single}
+    print(f"one 1 s drop of {model} (drop kernel): {single * 1e3:.2f} ms")
+    if not skip_reference:
+        t0 = time.perf_counter()
+        reference_drop(drop, case, voltage=0.0, duration=1.0)
+        results["drop_reference_s"] = time.perf_counter() - t0
+        results["drop_speedup"] = results["drop_reference_s"] / single
+        print(f"the same drop on scipy Radau: {results['drop_reference_s']:.2f} s; speed-up {results['drop_speedup']:.0f}x")
+    return results
+
+
 def run(params: ModelParameters, out: Path, batch_runs: int = 200, repeats: int = 20, skip_reference: bool = False,
-        tune: bool = False) -> dict:
+        tune: bool = False, drop_model: str | None = "droprig_mr") -> dict:
     model = params.numeric()
     scenario = load_scenario(None, model)
     t0 = time.perf_counter()
@@ -97,6 +119,8 @@ def run(params: ModelParameters, out: Path, batch_runs: int = 200, repeats: int 
         print(f"symbolic derivation + code generation of {params.model}: {results['derive_s']:.2f} s")
     except Exception as err:  # a model without a shipped description: nothing to time
         print(f"derivation not timed ({err})")
+    if drop_model:
+        results |= drop_bench(drop_model, repeats, skip_reference)
     if tune:
         from mrgear.sim.gains import load_gains
         from mrgear.sim.pso import PSOSettings

@@ -114,6 +114,11 @@ def load_model_params(args):
     from mrgear.sim.parameters import load_parameters
 
     params = load_parameters(args.params, resolve_model(args.model))
+    drop_command = getattr(args, "command", None) in ("droptest", "touchdown")
+    model = params.numeric()
+    if model.is_touchdown and not drop_command and getattr(args, "command", None) is not None:
+        raise MrgearError(f"model '{params.model}' is a drop model (touchdown force elements {list(model.force_kinds)}"
+                          " and gravity): use `mrgear droptest` or `mrgear touchdown`")
     note_run(**params.provenance())
     return params
 
@@ -181,7 +186,7 @@ def cmd_bench(args) -> None:
 
     params = load_model_params(args)
     bench.run(params, args.out, batch_runs=args.batch_runs, repeats=args.repeats, skip_reference=args.skip_reference,
-              tune=args.tune)
+              tune=args.tune, drop_model=None if args.drop_model == "none" else resolve_model(args.drop_model))
 
 
 def register(sub) -> None:
@@ -220,9 +225,112 @@ def register(sub) -> None:
     p.add_argument("--repeats", type=positive_int, default=20, help="repeats of the single run; best is kept (default: %(default)s)")
     p.add_argument("--skip-reference", action="store_true", help="skip the (slow, ~30 s) scipy reference run")
     p.add_argument("--tune", action="store_true", help="also time a 30 x 50 PSO tuning run of the PID gains")
+    p.add_argument("--drop-model", default="droprig_mr", metavar="NAME|none",
+                   help="drop model for the 1 s drop timed on the drop kernel and on scipy (default: %(default)s; "
+                        "none: skip)")
     p.add_argument("--out", type=Path, default=RESULTS / "bench", help="output directory (default: %(default)s)")
     p.set_defaults(func=cmd_bench)
+
+    _register_touchdown(sub)
 
     from . import cli_control
 
     cli_control.register(sub)
+
+
+def _drop_gains(args, params):
+    from mrgear.sim.gains import load_gains as read
+
+    return read(args.gains, params.numeric())
+
+
+def _drop_laws(args, params) -> list[str]:
+    if args.controllers:
+        return args.controllers
+    from mrgear.sim.gains import controlled_forces
+
+    if not controlled_forces(params.numeric()):
+        return ["passive"]
+    return ["passive", "constant:5", "skyhook", "force-tracking"]
+
+
+def cmd_droptest(args) -> None:
+    from . import droptest
+
+    params = load_model_params(args)
+    tune = {"particles": args.particles, "iterations": args.iterations, "seed": args.seed} if args.tune else None
+    rows = droptest.run_droptest(params, args.out, args.sink, _drop_laws(args, params), _drop_gains(args, params),
+                                 lift=args.lift, duration=args.duration, dt=args.dt, tune=tune)
+    for row in rows:
+        print(f"{row['controller']:>16s} {row['sink_m_s']:5.2f} m/s: stroke {row['s_max_m']:.3f} m, strut "
+              f"{row['strut_force_max_N'] / 1e3:7.1f} kN, efficiency {row['efficiency']:.3f}, "
+              f"balance {row['energy_balance_rel_err']:.1e}{', BOTTOMED' if row['bottomed'] else ''}")
+    print(f"wrote {args.out}/")
+
+
+def cmd_touchdown(args) -> None:
+    from . import droptest
+
+    params = load_model_params(args)
+    rows = droptest.run_touchdown(params, args.out, args.sink, args.nose_up, args.roll, _drop_laws(args, params),
+                                  _drop_gains(args, params), lift=args.lift, duration=args.duration)
+    for row in rows:
+        print(f"{row['controller']:>16s}: load factor {row['load_factor']:.2f}, energy balance "
+              f"{row['energy_balance_rel_err']:.1e}")
+    print(f"wrote {args.out}/")
+
+
+def _sinks(text: str) -> list[float]:
+    values = parse_floats(text)
+    if any(not v >= 0 for v in values):
+        raise argparse.ArgumentTypeError(f"sink speeds must be >= 0 m/s: {text!r}")
+    return values
+
+
+def _lift(text: str) -> float:
+    value = finite_float(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"a lift factor must be >= 0: {text!r}")
+    return value
+
+
+def _register_touchdown(sub) -> None:
+    from mrgear.sim.drop import DEFAULT_DT as DROP_DT
+
+    laws = "passive, constant:V, skyhook, force-tracking (default: passive for a model without MR elements; " \
+           "else passive, constant:5, skyhook, force-tracking)"
+    lift_help = ("lift factor, lift = LIFT x weight; --lift alone is 1.0, lift equal to weight (CS/FAR 25.473) "
+                 "(default: the parameter file's)")
+    p = sub.add_parser("droptest", help="drop tests of a gear: load-stroke, efficiency, energy balance (CS/FAR 25.723)",
+                       description="Drop a drop-rig model at each sink speed with each touchdown law; writes time "
+                                   "histories, load-stroke curves and summary.csv.")
+    add_model_args(p, gains=True)
+    p.set_defaults(model="droprig_mr")
+    p.add_argument("--sink", type=_sinks, default=[3.05, 3.66],
+                   help="comma-separated sink speeds, m/s (default: 3.05,3.66: the limit and reserve-energy drops)")
+    p.add_argument("--lift", type=_lift, nargs="?", const=1.0, default=None, metavar="LIFT", help=lift_help)
+    p.add_argument("--controllers", type=name_list, default=None, help=f"comma-separated laws: {laws}")
+    p.add_argument("--duration", type=positive_float, default=1.0, help="seconds per drop (default: %(default)s)")
+    p.add_argument("--dt", type=positive_float, default=DROP_DT, help="integrator step, s (default: %(default)s)")
+    p.add_argument("--tune", action="store_true",
+                   help="first tune the force-tracking law by PSO at the sink speeds; writes gains.toml")
+    p.add_argument("--particles", type=at_least_two, default=20, help="PSO particles with --tune (default: %(default)s)")
+    p.add_argument("--iterations", type=positive_int, default=20, help="PSO iterations with --tune (default: %(default)s)")
+    p.add_argument("--seed", type=int, default=0, help="PSO seed with --tune (default: %(default)s)")
+    p.add_argument("--out", type=Path, default=RESULTS / "droptest", help="output directory (default: %(default)s)")
+    p.set_defaults(func=cmd_droptest)
+
+    p = sub.add_parser("touchdown", help="an aircraft's landing impact: gear loads, attitude, occupant accelerations",
+                       description="Land an aircraft drop model at a sink speed and attitude with each touchdown law.")
+    add_model_args(p, gains=True)
+    p.set_defaults(model="aircraft10_touchdown")
+    p.add_argument("--sink", type=positive_float, default=3.05, help="sink speed, m/s (default: %(default)s)")
+    p.add_argument("--nose-up", type=finite_float, default=6.0,
+                   help="attitude, degrees nose up: the main gears touch first (default: %(default)s)")
+    p.add_argument("--roll", type=finite_float, default=0.0,
+                   help="roll coordinate at touchdown, degrees, the model's sign convention (default: %(default)s)")
+    p.add_argument("--lift", type=_lift, nargs="?", const=1.0, default=None, metavar="LIFT", help=lift_help)
+    p.add_argument("--controllers", type=name_list, default=None, help=f"comma-separated laws: {laws}")
+    p.add_argument("--duration", type=positive_float, default=1.5, help="seconds (default: %(default)s)")
+    p.add_argument("--out", type=Path, default=RESULTS / "touchdown", help="output directory (default: %(default)s)")
+    p.set_defaults(func=cmd_touchdown)

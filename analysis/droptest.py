@@ -1,0 +1,199 @@
+"""`mrgear droptest` and `mrgear touchdown`: drop tests of a gear and the aircraft's touchdown.
+
+``droptest`` drops a rig (``droprig``, ``droprig_mr`` or any drop model) at each
+sink speed with each law and writes, per case, the time histories
+(``histories/<law>_<sink>.csv``), the load-stroke curves (``load_stroke.png``
+and ``.csv``: the figure drop-test engineers read first), time histories
+(``time_histories.png``) and ``summary.csv``/``summary.md``
+(sim.drop.SUMMARY_COLUMNS).  ``--tune`` first tunes the force-tracking law by
+PSO and writes ``gains.toml``.
+
+``touchdown`` lands a whole aircraft model at a sink speed and attitude and
+writes per gear the peak loads and strokes, the body's pitch and roll and each
+occupant's peak acceleration and ISO 2631-1 Wk-weighted RMS.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from mrgear.sim.force_elements import C_MAX
+from mrgear.sim.drop import SUMMARY_COLUMNS, DropCase, law, nose_up_pitch, run_drops, setup
+from mrgear.sim.gains import Gains, render_gains
+
+from .comfort import comfort
+from .output import atomic_output_dir, markdown_table, write_csv, write_json
+from .plotting import plt, save
+
+
+def _history(result) -> tuple[list[str], np.ndarray]:
+    drop = result.drop
+    names = ["t_s"]
+    cols = [result.t]
+    for f in drop.forces:
+        names += [f"compression_{f}_m", f"force_{f}_N", f"voltage_{f}_V"]
+        cols += [result[f"compression_{f}"], result[f"force_{f}"], result[f"voltage_{f}"]]
+    names += ["tire_force_total_N", "load_factor", "energy_kinetic_J", "energy_stored_J", "energy_dissipated_J",
+              "work_gravity_lift_J", "energy_balance_J"]
+    cols += [result.tire_force(), result.tire_force() / drop.weight, result["energy_kinetic"], result["energy_stored"],
+             result["energy_dissipated"], result["work_gravity_lift"], result.energy_balance()]
+    for c in drop.coordinates:
+        names += [c, f"{c}_vel", f"{c}_acc"]
+        cols += [result[c], result[f"{c}_vel"], result[f"{c}_acc"]]
+    return names, np.column_stack(cols)
+
+
+def _figures(results, tmp: Path, title: str) -> None:
+    drop = results[0].drop
+    fig, ax = plt.subplots(figsize=(7.5, 5))
+    curve_cols, curve_names = [], []
+    for r in results:
+        i = r.strut()
+        f = drop.forces[i]
+        c, push = r[f"compression_{f}"], r[f"force_{f}"]
+        end = int(np.argmax(c)) + 1  # the compression stroke
+        ax.plot(c[:end] * 1e3, push[:end] / 1e3, label=f"{r.law}, {r.case.sink:g} m/s")
+        curve_cols += [c[:end], push[:end]]
+        curve_names += [f"compression_m_{r.law}_{r.case.sink:g}", f"force_N_{r.law}_{r.case.sink:g}"]
+    ax.set_xlabel("strut stroke [mm]")
+    ax.set_ylabel("strut force [kN]")
+    ax.set_title(f"{title}: load-stroke (compression)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    save(fig, tmp / "load_stroke.png")
+    length = max(len(col) for col in curve_cols)
+    padded = [np.concatenate([col, np.full(length - len(col), np.nan)]) for col in curve_cols]
+    write_csv(tmp / "load_stroke.csv", curve_names, [["" if np.isnan(v) else v for v in row]
+                                                    for row in np.column_stack(padded)])
+
+    fig, axes = plt.subplots(2, 2, figsize=(11, 7), sharex=True)
+    for r in results:
+        f = drop.forces[r.strut()]
+        label = f"{r.law}, {r.case.sink:g} m/s"
+        axes[0, 0].plot(r.t, r[f"compression_{f}"] * 1e3, label=label)
+        axes[0, 1].plot(r.t, r[f"force_{f}"] / 1e3, label=label)
+        axes[1, 0].plot(r.t, r.tire_force() / 1e3, label=label)
+        axes[1, 1].plot(r.t, r.tire_force() / drop.weight, label=label)
+    for ax, ylabel in zip(axes.flat, ("strut stroke [mm]", "strut force [kN]", "tire force (all tires) [kN]",
+                                      "load factor (ground force / weight) [-]")):
+        ax.set_ylabel(ylabel)
+        ax.grid(alpha=0.3)
+    for ax in axes[1]:
+        ax.set_xlabel("time [s]")
+    axes[0, 0].legend(fontsize=7)
+    fig.suptitle(f"{title}: time histories")
+    save(fig, tmp / "time_histories.png")
+
+
+def run_droptest(params, out: Path, sinks: list[float], laws: list[str], gains: Gains | None = None,
+                 lift: float | None = None, duration: float = 1.0, dt: float | None = None,
+                 tune: dict | None = None) -> list[dict]:
+    """Drop ``params``' model at every sink speed with every law; write the outputs; return the summary rows."""
+    drop = setup(params, lift)
+    tuned = None
+    if tune is not None:
+        from mrgear.sim.drop_tuning import tune_force_tracking
+        from mrgear.sim.pso import PSOSettings
+
+        tuned = tune_force_tracking(drop, sinks, PSOSettings(particles=tune["particles"],
+                                                             iterations=tune["iterations"], seed=tune["seed"]))
+        gains = Gains("tuned", tuple(tuned.gains.per_force), {"force-tracking": tuned.gains})
+    built = [law(name, drop, gains) for name in laws]
+    kwargs = {} if dt is None else {"dt": dt}
+    results = run_drops(drop, [DropCase(s, lift=None) for s in sinks], built, duration=duration, **kwargs)
+    rows = [r.summary() for r in results]
+    with atomic_output_dir(out) as tmp:
+        (tmp / "histories").mkdir()
+        for r in results:
+            names, data = _history(r)
+            write_csv(tmp / "histories" / f"{r.law.replace(':', '_')}_{r.case.sink:g}.csv", names, data)
+        write_csv(tmp / "summary.csv", SUMMARY_COLUMNS, [[row[k] for k in SUMMARY_COLUMNS] for row in rows])
+        _figures(results, tmp, params.model)
+        text = [f"# Drop test of `{params.model}`", "", f"Parameters: `{params.source}`; lift factor "
+                f"{'from the parameter file' if lift is None else lift}; {duration:g} s per drop.", "",
+                "![load-stroke](load_stroke.png)", "", "![time histories](time_histories.png)", "",
+                markdown_table(SUMMARY_COLUMNS, [[_short(row[k]) for k in SUMMARY_COLUMNS] for row in rows])]
+        if tuned is not None:
+            (tmp / "gains.toml").write_text(render_gains(
+                tuned.gains, tuple(tuned.gains.per_force),
+                f"force-tracking gains of model '{params.model}' tuned by `mrgear droptest --tune` (PSO "
+                f"{tune['particles']} x {tune['iterations']}, seed {tune['seed']}) at sinks {sinks} m/s: "
+                f"J = {tuned.fitness:.4f}.\nUse with --gains FILE."))
+            text += ["", f"Force-tracking gains tuned by PSO: J = {tuned.fitness:.4f} (`gains.toml`)."]
+        (tmp / "summary.md").write_text("\n".join(text) + "\n")
+        write_json(tmp / "summary.json", rows)
+    return rows
+
+
+def _short(value):
+    return f"{value:.4g}" if isinstance(value, float) else value
+
+
+def run_touchdown(params, out: Path, sink: float, nose_up_deg: float, roll_deg: float, laws: list[str],
+                  gains: Gains | None = None, lift: float | None = None, duration: float = 1.5) -> list[dict]:
+    """Land the aircraft model at ``sink`` (m/s), nose up by ``nose_up_deg`` and rolled ``roll_deg`` (the model's
+    roll coordinate, degrees); per law write gear loads, attitude and occupant accelerations."""
+    drop = setup(params, lift)
+    case = DropCase(sink, pitch=nose_up_pitch(drop, nose_up_deg), roll=float(np.radians(roll_deg)))
+    results = run_drops(drop, [case], [law(name, drop, gains) for name in laws], duration=duration)
+    roles = dict(zip(drop.coordinates, drop.roles))
+    occupants = [c for c, r in roles.items() if r in ("occupant", "seat")]
+    angles = [c for c, r in roles.items() if r in ("pitch", "roll")]
+    gears, rows = [], []
+    for r in results:
+        row = {"controller": r.law, "sink_m_s": sink, "nose_up_deg": nose_up_deg}
+        for i, f in enumerate(drop.forces):
+            row[f"{f}_force_max_N"] = float(np.max(r[f"force_{f}"]))
+            row[f"{f}_compression_max_m"] = float(np.max(r[f"compression_{f}"]))
+            gears.append((r.law, f, drop.kinds[i], row[f"{f}_force_max_N"], row[f"{f}_compression_max_m"],
+                          bool(i in drop.struts and row[f"{f}_compression_max_m"] > drop.rows[i, C_MAX])))
+        for c in angles:
+            row[f"{c}_min_deg"] = float(np.degrees(np.min(r[c])))
+            row[f"{c}_max_deg"] = float(np.degrees(np.max(r[c])))
+        dt = r.t[1] - r.t[0]
+        for c in occupants:
+            row[f"{c}_acc_peak_g"] = float(np.max(np.abs(r[f"{c}_acc"])) / drop.g)
+            rating = comfort(r[f"{c}_acc"], 1.0 / dt)
+            row[f"{c}_wk_rms_m_s2"] = rating.weighted_rms
+            row[f"{c}_vdv_m_s1.75"] = rating.vdv
+        summary = r.summary()
+        row["load_factor"] = summary["load_factor"]
+        row["energy_balance_rel_err"] = summary["energy_balance_rel_err"]
+        rows.append(row)
+    with atomic_output_dir(out) as tmp:
+        keys = list(rows[0])
+        write_csv(tmp / "summary.csv", keys, [[row[k] for k in keys] for row in rows])
+        write_csv(tmp / "gear_loads.csv", ["controller", "element", "kind", "force_max_N", "compression_max_m",
+                                           "bottomed"], gears)
+        (tmp / "histories").mkdir()
+        for r in results:
+            names, data = _history(r)
+            write_csv(tmp / "histories" / f"{r.law.replace(':', '_')}.csv", names, data)
+        fig, axes = plt.subplots(2, 2, figsize=(11, 7), sharex=True)
+        for r in results:
+            for i in drop.struts:
+                axes[0, 0].plot(r.t, r[f"force_{drop.forces[i]}"] / 1e3, label=f"{r.law}: {drop.labels[i]}")
+            for c in angles:
+                axes[0, 1].plot(r.t, np.degrees(r[c]), label=f"{r.law}: {c}")
+            for c in occupants:
+                axes[1, 0].plot(r.t, r[f"{c}_acc"] / drop.g, label=f"{r.law}: {c}")
+            axes[1, 1].plot(r.t, r.tire_force() / drop.weight, label=r.law)
+        for ax, ylabel in zip(axes.flat, ("strut force [kN]", "attitude [deg]", "occupant acceleration [g]",
+                                          "load factor (ground force / weight) [-]")):
+            ax.set_ylabel(ylabel)
+            ax.grid(alpha=0.3)
+            ax.legend(fontsize=6)
+        for ax in axes[1]:
+            ax.set_xlabel("time [s]")
+        fig.suptitle(f"{params.model}: touchdown at {sink:g} m/s, {nose_up_deg:g} deg nose up")
+        save(fig, tmp / "touchdown.png")
+        (tmp / "summary.md").write_text(
+            f"# Touchdown of `{params.model}`\n\n{sink:g} m/s sink, {nose_up_deg:g} deg nose up, roll {roll_deg:g} "
+            f"deg.\n\n![touchdown](touchdown.png)\n\n"
+            + markdown_table(["controller", "element", "kind", "F max [N]", "stroke max [m]", "bottomed"],
+                             [(g[0], g[1], g[2], f"{g[3]:.4g}", f"{g[4]:.4g}", g[5]) for g in gears]) + "\n"
+            + markdown_table(keys, [[_short(row[k]) for k in keys] for row in rows]))
+        write_json(tmp / "summary.json", rows)
+    return rows

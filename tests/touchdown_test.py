@@ -1,0 +1,214 @@
+"""Drops and touchdowns (issue 11): energy balance, closed forms, the reference solver, the CLI."""
+
+from __future__ import annotations
+
+import csv
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from scipy.linalg import expm
+from scipy.optimize import brentq
+
+from mrgear.analysis.cli import main
+from mrgear.sim import drop as D
+from mrgear.sim import drop_kernel
+from mrgear.sim.drop_reference import reference_drop
+from mrgear.sim.gains import load_gains
+from mrgear.sim.parameters import load_parameters
+
+SINKS = [3.05, 3.66]
+
+
+@pytest.fixture(scope="module")
+def rigs():
+    return {m: D.setup(load_parameters(model=m)) for m in ("droprig", "droprig_mr")}
+
+
+@pytest.fixture(scope="module")
+def drops(rigs):
+    out = {}
+    for name, drop in rigs.items():
+        laws = ["passive"] if name == "droprig" else ["passive", "constant:5", "skyhook", "force-tracking"]
+        gains = load_gains(None, drop.params.numeric())
+        out[name] = D.run_drops(drop, [D.DropCase(s) for s in SINKS], [D.law(lw, drop, gains) for lw in laws])
+    return out
+
+
+def test_energy_balance_closes_and_tires_never_pull(drops):
+    for results in drops.values():
+        for r in results:
+            s = r.summary()
+            assert s["energy_balance_rel_err"] < 1e-2, (r.law, r.case)
+            assert s["impact_energy_J"] > 0.5 * 7120 * r.case.sink ** 2 * 0.95
+            assert np.min(r.tire_force()) >= 0.0
+            if r.drop.name == "droprig":  # orifice and tire damping only dissipate (an MR valve's work also
+                # holds its internal springs' energy, which it gives back: sim.force_elements)
+                assert np.all(np.diff(r["energy_dissipated"]) >= -1e-9 * r["energy_dissipated"][-1])
+
+
+def test_mr_strut_goal_efficiency_and_no_bottoming(drops):
+    by = {(r.law, r.case.sink): r.summary() for r in drops["droprig_mr"]}
+    tracked = by[("force-tracking", 3.05)]
+    assert tracked["efficiency"] >= 0.85
+    assert not by[("force-tracking", 3.66)]["bottomed"]
+    # the MR valve's range: low efficiency at 0 V (Kang et al. 2023 measured 42 %), high under control
+    assert by[("passive", 3.05)]["efficiency"] < 0.5
+    assert tracked["strut_force_max_N"] < by[("constant:5", 3.05)]["strut_force_max_N"]
+
+
+def test_bottoming_is_detected_and_reported(rigs, tmp_path, capsys):
+    # the shipped gas spring (0.175 L left at full stroke) cannot bottom; a 3x larger gas volume can
+    from mrgear.sim.parameters import PARAMS_DIR
+
+    soft = tmp_path / "soft.toml"
+    soft.write_text((PARAMS_DIR / "droprig.toml").read_text().replace("gas_volume = 3.0e-3", "gas_volume = 9.0e-3"))
+    drop = D.setup(load_parameters(soft, "droprig"))
+    r = D.run_drops(drop, [D.DropCase(5.0)], [D.law("passive", drop)], duration=0.4)[0]
+    assert r.summary()["bottomed"] and r.summary()["s_max_m"] > 0.25
+    assert main(["droptest", "--model", "droprig", "--params", str(soft), "--sink", "5", "--duration", "0.4",
+                 "--out", str(tmp_path / "b")]) == 0
+    assert "BOTTOMED" in capsys.readouterr().out
+    rows = list(csv.DictReader(open(tmp_path / "b" / "summary.csv")))
+    assert rows[0]["bottomed"] == "True"
+
+
+def _linear_rig(drop):
+    """The rig with C_h = 0 and a linear gas law (the tangent at full extension)."""
+    strut = replace(drop.params.elements["strut"], gas_law="linear", oil_density=0.0)
+    params = replace(drop.params, elements=dict(drop.params.elements, strut=strut))
+    return D.setup(params), strut
+
+
+def test_linear_rig_equals_two_mass_linear_solution(rigs):
+    drop, strut = _linear_rig(rigs["droprig"])
+    v = drop.params.values
+    m1, m2, g, L = v["m1"], v["m2"], v["g"], v["L"]
+    tire = drop.params.elements["tire"]
+    k_gas = strut.polytropic_index * strut.preload * strut.piston_area / strut.gas_volume
+    sink, duration, dt = 3.05, 0.05, 1e-5
+    x0 = D.initial_state(drop, D.DropCase(sink))
+    n_steps = int(round(duration / dt))
+    out = np.zeros((n_steps + 1, len(D.signal_names(drop))))
+    status = drop_kernel.run_drop(drop.M, drop.K, drop.C, drop.G, drop.g0, drop.Q0, drop.S, drop.A_top, drop.rows,
+                                  x0, dt, n_steps, 1, 1, 0, np.zeros(2), out, np.zeros((2, 3)))
+    assert status[0] == drop_kernel.OK
+    t = np.arange(n_steps + 1) * dt
+
+    def system(stop: bool):
+        # y = [z1, z2, v1, v2]; c = z2 - z1, d = -z2; P = p0 A + (k_gas + k_stop [c < 0]) c; T = kt d + ct d'
+        k = k_gas + (strut.stop_stiffness if stop else 0.0)
+        A = np.zeros((4, 4))
+        A[0, 2] = A[1, 3] = 1.0
+        A[2, :] = [-k / m1, k / m1, 0, 0]
+        A[3, :] = [k / m2, (-k - tire.stiffness) / m2, 0, -tire.damping / m2]
+        b = np.array([0, 0, (strut.preload - m1 * g + L * (m1 + m2) * g) / m1, (-strut.preload - m2 * g) / m2])
+        return A, b
+
+    def flow(A, b, y0, tau):
+        big = np.zeros((5, 5))
+        big[:4, :4], big[:4, 4] = A, b
+        return (expm(big * tau) @ np.append(y0, 1.0))[:4]
+
+    y0 = x0[[0, 1, 2, 3]]
+    A1, b1 = system(True)
+    # phase 1 on the top stop (c < 0), phase 2 off it: switch where c crosses 0
+    c_of = lambda tau: (lambda y: y[1] - y[0])(flow(A1, b1, y0, tau))
+    t_switch = brentq(c_of, 1e-7, 0.02)
+    y_switch = flow(A1, b1, y0, t_switch)
+    A2, b2 = system(False)
+    exact = np.array([flow(A1, b1, y0, tau) if tau < t_switch else flow(A2, b2, y_switch, tau - t_switch) for tau in t])
+    for j in range(2):
+        # RK4 at 1e-5 s across the stop's switch: first order there, 1e-5 of the motion
+        assert np.max(np.abs(out[:, j] - exact[:, j])) < 1e-5 * np.max(np.abs(exact[:, j]))
+    assert np.all(-exact[1:, 1] > 0)  # the tire stayed on the ground: no lift-off in the window
+
+
+def test_slow_drop_without_lift_settles_at_the_static_stroke_of_the_gas_law(rigs):
+    drop = D.setup(rigs["droprig"].params, lift=0.0)
+    r = D.run_drops(drop, [D.DropCase(0.1)], [D.law("passive", drop)], duration=10.0, record_rate=100)[0]
+    strut = drop.params.elements["strut"]
+    static = strut.static_compression(drop.params.values["m1"] * drop.params.values["g"])
+    settled = r["compression_strut"][-200:].mean()  # the quadratic orifice leaves a slow small oscillation
+    assert settled == pytest.approx(static, abs=1e-3)
+
+
+@pytest.mark.parametrize("model,voltage", [("droprig", 0.0), ("droprig_mr", 2.0)])
+def test_kernel_agrees_with_the_scipy_reference(rigs, model, voltage):
+    drop = rigs[model]
+    law = "passive" if voltage == 0 else f"constant:{voltage:g}"
+    r = D.run_drops(drop, [D.DropCase(3.05)], [D.law(law, drop)], duration=0.5)[0]
+    t, q, _ = reference_drop(drop, D.DropCase(3.05), voltage=voltage, duration=0.5, t_eval=r.t)
+    for j, c in enumerate(drop.coordinates):
+        assert np.max(np.abs(r[c] - q[:, j])) < 2e-5, c
+
+
+def test_droptest_cli_writes_every_output(tmp_path):
+    out = tmp_path / "drop"
+    assert main(["droptest", "--model", "droprig_mr", "--sink", "3.05,3.66", "--duration", "0.5",
+                 "--out", str(out)]) == 0
+    header = open(out / "summary.csv").readline().strip().split(",")
+    assert header == list(D.SUMMARY_COLUMNS)
+    rows = list(csv.DictReader(open(out / "summary.csv")))
+    assert {r["controller"] for r in rows} == {"passive", "constant:5", "skyhook", "force-tracking"}
+    assert len(rows) == 8
+    for name in ("load_stroke.png", "load_stroke.csv", "time_histories.png", "summary.md"):
+        assert (out / name).stat().st_size > 0
+    history = list(csv.DictReader(open(out / "histories" / "force-tracking_3.05.csv")))
+    assert float(history[-1]["t_s"]) == pytest.approx(0.5)
+    assert all(float(h["force_tire_N"]) >= 0 for h in history)
+
+
+def test_tune_writes_gains_that_droptest_reads_back(tmp_path):
+    out = tmp_path / "tune"
+    assert main(["droptest", "--tune", "--particles", "6", "--iterations", "3", "--sink", "3.05",
+                 "--duration", "0.4", "--controllers", "force-tracking", "--out", str(out)]) == 0
+    again = tmp_path / "again"
+    assert main(["droptest", "--gains", str(out / "gains.toml"), "--sink", "3.05", "--duration", "0.4",
+                 "--controllers", "force-tracking", "--out", str(again)]) == 0
+    first = list(csv.DictReader(open(out / "summary.csv")))[0]
+    second = list(csv.DictReader(open(again / "summary.csv")))[0]
+    assert float(first["efficiency"]) == pytest.approx(float(second["efficiency"]), rel=1e-6)
+
+
+def test_touchdown_main_gears_first_then_nose(tmp_path):
+    out = tmp_path / "td"
+    assert main(["touchdown", "--controllers", "passive,force-tracking", "--duration", "0.8", "--out", str(out)]) == 0
+    history = list(csv.DictReader(open(out / "histories" / "passive.csv")))
+    first = {}
+    for f in ("front_tire", "rear_left_tire", "rear_right_tire"):
+        first[f] = next(float(h["t_s"]) for h in history if float(h[f"force_{f}_N"]) > 0)
+    assert first["rear_left_tire"] == first["rear_right_tire"] < first["front_tire"]
+    rows = list(csv.DictReader(open(out / "summary.csv")))
+    assert all(float(r["energy_balance_rel_err"]) < 1e-2 for r in rows)
+    assert {"xp1_acc_peak_g", "xp1_wk_rms_m_s2", "theta_min_deg"} <= set(rows[0])
+    loads = list(csv.DictReader(open(out / "gear_loads.csv")))
+    assert len(loads) == 2 * 6
+
+
+@pytest.mark.parametrize("edit,message", [
+    (("gas_volume = 3.0e-3", "gas_volume = 1.0e-3"), "swept volume"),
+    (("stiffness = 1.0e6", "stiffness = -1.0"), "[element.tire] stiffness"),
+    (("polytropic_index = 1.1", "polytropic_index = 3.0"), "polytropic_index"),
+    (("orifice_area = 3.0e-4", "orifce_area = 3.0e-4"), "missing key(s) ['orifice_area']"),
+    (("[element.tire]", "[element.tyre]"), "missing table(s) ['element.tire']"),
+    (("L = 1.0", "L = -1.0"), "ratio must not be negative"),
+])
+def test_bad_element_parameters_are_one_line_errors(tmp_path, capsys, edit, message):
+    from mrgear.sim.parameters import PARAMS_DIR
+
+    text = (PARAMS_DIR / "droprig.toml").read_text()
+    assert edit[0] in text
+    bad = tmp_path / "bad.toml"
+    bad.write_text(text.replace(edit[0], edit[1], 1))
+    assert main(["droptest", "--model", "droprig", "--params", str(bad), "--out", str(tmp_path / "o")]) == 1
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("mrgear droptest: error:") and message in err and "\n" not in err
+    assert not (tmp_path / "o").exists()
+
+
+def test_ride_commands_refuse_drop_models(tmp_path, capsys):
+    assert main(["simulate", "--model", "droprig", "--out", str(tmp_path / "s")]) == 1
+    assert "use `mrgear droptest`" in capsys.readouterr().err
+    assert main(["droptest", "--model", "quarter_car", "--out", str(tmp_path / "d")]) == 1
+    assert "not a drop model" in capsys.readouterr().err
