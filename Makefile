@@ -5,7 +5,7 @@ STAMP := $(VENV)/.installed
 MRGEAR := $(VENV)/bin/mrgear
 OUT ?= results
 
-.PHONY: reproduce test derive derive-check modal freq hysteresis simulate compare tune bench sweep report clean
+.PHONY: reproduce test derive derive-check modal freq hysteresis simulate compare tune bench sweep droptest touchdown report clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -48,6 +48,12 @@ bench: $(STAMP)
 
 sweep: $(STAMP)
 	$(MRGEAR) sweep --out $(OUT)/sweep
+
+droptest: $(STAMP)
+	$(MRGEAR) droptest --out $(OUT)/droptest
+
+touchdown: $(STAMP)
+	$(MRGEAR) touchdown --out $(OUT)/touchdown
 
 report: $(STAMP)
 	$(MRGEAR) report --out $(OUT)

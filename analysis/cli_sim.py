@@ -331,6 +331,6 @@ def _register_touchdown(sub) -> None:
                    help="roll coordinate at touchdown, degrees, the model's sign convention (default: %(default)s)")
     p.add_argument("--lift", type=_lift, nargs="?", const=1.0, default=None, metavar="LIFT", help=lift_help)
     p.add_argument("--controllers", type=name_list, default=None, help=f"comma-separated laws: {laws}")
-    p.add_argument("--duration", type=positive_float, default=1.5, help="seconds (default: %(default)s)")
+    p.add_argument("--duration", type=positive_float, default=1.0, help="seconds (default: %(default)s)")
     p.add_argument("--out", type=Path, default=RESULTS / "touchdown", help="output directory (default: %(default)s)")
     p.set_defaults(func=cmd_touchdown)

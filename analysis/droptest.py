@@ -45,16 +45,26 @@ def _history(result) -> tuple[list[str], np.ndarray]:
     return names, np.column_stack(cols)
 
 
+def _styles(results) -> list[dict]:
+    """A colour per law and a line style per sink speed, so both read at a glance."""
+    laws = list(dict.fromkeys(r.law for r in results))
+    sinks = list(dict.fromkeys(r.case.sink for r in results))
+    dashes = ["-", "--", ":", "-."]
+    return [dict(color=f"C{laws.index(r.law) % 10}", linestyle=dashes[sinks.index(r.case.sink) % 4],
+                 label=f"{r.law}, {r.case.sink:g} m/s") for r in results]
+
+
 def _figures(results, tmp: Path, title: str) -> None:
     drop = results[0].drop
+    styles = _styles(results)
     fig, ax = plt.subplots(figsize=(7.5, 5))
     curve_cols, curve_names = [], []
-    for r in results:
+    for r, style in zip(results, styles):
         i = r.strut()
         f = drop.forces[i]
         c, push = r[f"compression_{f}"], r[f"force_{f}"]
         end = int(np.argmax(c)) + 1  # the compression stroke
-        ax.plot(c[:end] * 1e3, push[:end] / 1e3, label=f"{r.law}, {r.case.sink:g} m/s")
+        ax.plot(c[:end] * 1e3, push[:end] / 1e3, **style)
         curve_cols += [c[:end], push[:end]]
         curve_names += [f"compression_m_{r.law}_{r.case.sink:g}", f"force_N_{r.law}_{r.case.sink:g}"]
     ax.set_xlabel("strut stroke [mm]")
@@ -69,13 +79,12 @@ def _figures(results, tmp: Path, title: str) -> None:
                                                     for row in np.column_stack(padded)])
 
     fig, axes = plt.subplots(2, 2, figsize=(11, 7), sharex=True)
-    for r in results:
+    for r, style in zip(results, styles):
         f = drop.forces[r.strut()]
-        label = f"{r.law}, {r.case.sink:g} m/s"
-        axes[0, 0].plot(r.t, r[f"compression_{f}"] * 1e3, label=label)
-        axes[0, 1].plot(r.t, r[f"force_{f}"] / 1e3, label=label)
-        axes[1, 0].plot(r.t, r.tire_force() / 1e3, label=label)
-        axes[1, 1].plot(r.t, r.tire_force() / drop.weight, label=label)
+        axes[0, 0].plot(r.t, r[f"compression_{f}"] * 1e3, **style)
+        axes[0, 1].plot(r.t, r[f"force_{f}"] / 1e3, **style)
+        axes[1, 0].plot(r.t, r.tire_force() / 1e3, **style)
+        axes[1, 1].plot(r.t, r.tire_force() / drop.weight, **style)
     for ax, ylabel in zip(axes.flat, ("strut stroke [mm]", "strut force [kN]", "tire force (all tires) [kN]",
                                       "load factor (ground force / weight) [-]")):
         ax.set_ylabel(ylabel)
@@ -132,7 +141,7 @@ def _short(value):
 
 
 def run_touchdown(params, out: Path, sink: float, nose_up_deg: float, roll_deg: float, laws: list[str],
-                  gains: Gains | None = None, lift: float | None = None, duration: float = 1.5) -> list[dict]:
+                  gains: Gains | None = None, lift: float | None = None, duration: float = 1.0) -> list[dict]:
     """Land the aircraft model at ``sink`` (m/s), nose up by ``nose_up_deg`` and rolled ``roll_deg`` (the model's
     roll coordinate, degrees); per law write gear loads, attitude and occupant accelerations."""
     drop = setup(params, lift)
@@ -171,22 +180,8 @@ def run_touchdown(params, out: Path, sink: float, nose_up_deg: float, roll_deg: 
         for r in results:
             names, data = _history(r)
             write_csv(tmp / "histories" / f"{r.law.replace(':', '_')}.csv", names, data)
-        fig, axes = plt.subplots(2, 2, figsize=(11, 7), sharex=True)
-        for r in results:
-            for i in drop.struts:
-                axes[0, 0].plot(r.t, r[f"force_{drop.forces[i]}"] / 1e3, label=f"{r.law}: {drop.labels[i]}")
-            for c in angles:
-                axes[0, 1].plot(r.t, np.degrees(r[c]), label=f"{r.law}: {c}")
-            for c in occupants:
-                axes[1, 0].plot(r.t, r[f"{c}_acc"] / drop.g, label=f"{r.law}: {c}")
-            axes[1, 1].plot(r.t, r.tire_force() / drop.weight, label=r.law)
-        for ax, ylabel in zip(axes.flat, ("strut force [kN]", "attitude [deg]", "occupant acceleration [g]",
-                                          "load factor (ground force / weight) [-]")):
-            ax.set_ylabel(ylabel)
-            ax.grid(alpha=0.3)
-            ax.legend(fontsize=6)
-        for ax in axes[1]:
-            ax.set_xlabel("time [s]")
+        _touchdown_figure(results, drop, angles, occupants)
+        fig = plt.gcf()
         fig.suptitle(f"{params.model}: touchdown at {sink:g} m/s, {nose_up_deg:g} deg nose up")
         save(fig, tmp / "touchdown.png")
         (tmp / "summary.md").write_text(
@@ -197,3 +192,34 @@ def run_touchdown(params, out: Path, sink: float, nose_up_deg: float, roll_deg: 
             + markdown_table(keys, [[_short(row[k]) for k in keys] for row in rows]))
         write_json(tmp / "summary.json", rows)
     return rows
+
+
+def _touchdown_figure(results, drop, angles: list[str], occupants: list[str]) -> None:
+    """Strut forces, attitude, occupant accelerations and load factor: a colour per law, a line style per
+    gear, attitude coordinate or occupant (two legends, so the figure stays readable)."""
+    from matplotlib.lines import Line2D
+
+    dashes = ["-", "--", ":", "-."]
+    fig, axes = plt.subplots(2, 2, figsize=(11, 7), sharex=True)
+    panels = [(axes[0, 0], [(drop.labels[i], lambda r, i=i: r[f"force_{drop.forces[i]}"] / 1e3) for i in drop.struts]),
+              (axes[0, 1], [(c, lambda r, c=c: np.degrees(r[c])) for c in angles]),
+              (axes[1, 0], [(c, lambda r, c=c: r[f"{c}_acc"] / drop.g) for c in occupants]),
+              (axes[1, 1], [("all tires", lambda r: r.tire_force() / drop.weight)])]
+    for ax, curves in panels:
+        for k, r in enumerate(results):
+            for m, (_, signal) in enumerate(curves):
+                ax.plot(r.t, signal(r), color=f"C{k % 10}", linestyle=dashes[m % 4], linewidth=1.2)
+        if curves:
+            ax.legend([Line2D([], [], color="0.3", linestyle=dashes[m % 4]) for m in range(len(curves))],
+                      [name for name, _ in curves], fontsize=7, loc="upper right")
+        else:
+            ax.text(0.5, 0.5, "none in this model", ha="center", va="center", transform=ax.transAxes)
+        ax.grid(alpha=0.3)
+    for ax, ylabel in zip(axes.flat, ("strut force [kN]", "attitude [deg]", "occupant acceleration [g]",
+                                      "load factor (ground force / weight) [-]")):
+        ax.set_ylabel(ylabel)
+    for ax in axes[1]:
+        ax.set_xlabel("time [s]")
+    fig.legend([Line2D([], [], color=f"C{k % 10}") for k in range(len(results))], [r.law for r in results],
+               loc="lower center", ncol=len(results), fontsize=8, frameon=False, bbox_to_anchor=(0.5, 0.0))
+    fig.subplots_adjust(bottom=0.14)

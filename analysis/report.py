@@ -15,6 +15,9 @@ SECTIONS = (
     ("tune", "tune.md", "PID tuning by PSO (Table 2)"),
     ("freq", "freq.md", "Frequency response (Fig. 20) and the linear views"),
     ("sweep", "sweep.md", "Beyond the paper: ride comfort over runways and speeds"),
+    ("droptest", "summary.md", "Beyond the paper: drop tests of an MR strut (CS/FAR 25.473 and 25.723)"),
+    ("droptest_oleo", "summary.md", "Beyond the paper: the same drops with an oleo-pneumatic strut"),
+    ("touchdown", "summary.md", "Beyond the paper: the fighter jet at touchdown"),
     ("bench", "bench.md", "Speed"),
 )
 

@@ -7,6 +7,17 @@ from pathlib import Path
 
 
 PAPER_MODEL = "aircraft10"  # the paper's study: reproduce runs on the paper's model
+#: beyond the paper: the touchdown load case (issue 11) on the shipped drop models
+DROP_MODELS = {"droptest": "droprig_mr", "droptest_oleo": "droprig"}
+TOUCHDOWN_MODEL = "aircraft10_touchdown"
+
+
+def _drops(out: Path, droptest, load_parameters, load_gains) -> None:
+    """CS/FAR 25.473 (3.05 m/s) and 25.723 (3.66 m/s) drops of the MR and the oleo rig."""
+    for sub, model in DROP_MODELS.items():
+        params = load_parameters(None, model)
+        laws = ["passive"] if model == "droprig" else ["passive", "constant:5", "skyhook", "force-tracking"]
+        droptest.run_droptest(params, out / sub, [3.05, 3.66], laws, load_gains(None, params.numeric()))
 
 
 def run(out: Path, quick: bool = False) -> None:
@@ -19,7 +30,7 @@ def run(out: Path, quick: bool = False) -> None:
     from mrgear.sim.pso import PSOSettings
     from mrgear.sim.road import load_scenario
 
-    from . import bench, compare, freq_report, hysteresis, modal_report, report, sweep, tune
+    from . import bench, compare, droptest, freq_report, hysteresis, modal_report, report, sweep, tune
 
     out = Path(out)
     for name in shipped_models():  # writes only what is stale, before anything loads a generated module
@@ -38,6 +49,11 @@ def run(out: Path, quick: bool = False) -> None:
                                   out / "tune", gains)),
         ("freq", lambda: freq_report.run(params, out / "freq", sine_points=12 if quick else 28)),
         ("sweep", lambda: sweep.run_default(out / "sweep", params, quick=quick)),
+        ("droptest", lambda: _drops(out, droptest, load_parameters, load_gains)),
+        ("touchdown", lambda: droptest.run_touchdown(
+            load_parameters(None, TOUCHDOWN_MODEL), out / "touchdown", 3.05, 6.0, 0.0,
+            ["passive", "constant:5", "skyhook", "force-tracking"],
+            load_gains(None, load_parameters(None, TOUCHDOWN_MODEL).numeric()))),
         ("bench", lambda: bench.run(params, out / "bench", repeats=10, skip_reference=quick, tune=not quick)),
     ]
     for name, step in steps:

@@ -212,3 +212,48 @@ def test_ride_commands_refuse_drop_models(tmp_path, capsys):
     assert "use `mrgear droptest`" in capsys.readouterr().err
     assert main(["droptest", "--model", "quarter_car", "--out", str(tmp_path / "d")]) == 1
     assert "not a drop model" in capsys.readouterr().err
+
+
+def test_an_edited_drop_model_runs_through_both_commands(tmp_path):
+    """Renamed coordinates and elements, a second rig mass on the cage: nothing in the code names the rig's."""
+    from mrgear.derive.description import MODELS_DIR
+    from mrgear.sim.parameters import PARAMS_DIR
+
+    text = (MODELS_DIR / "droprig_mr.toml").read_text()
+    for old, new in (('"z1"', '"cage"'), ('"z2"', '"wheel"'), ('name = "strut"', 'name = "shock"'), ('name = "tire"', 'name = "tyre"'),
+                     ('name = "droprig_mr"', 'name = "my_rig"')):
+        text = text.replace(old, new)
+    model = tmp_path / "my_rig.toml"
+    model.write_text(text)
+    params = (PARAMS_DIR / "droprig_mr.toml").read_text().replace("[element.strut", "[element.shock").replace(
+        "[element.tire]", "[element.tyre]")
+    (tmp_path / "my_rig_params.toml").write_text(params)
+    gen = ["--generated", str(tmp_path / "gen")]
+    assert main(gen + ["derive", str(model)]) == 0
+    common = ["--model", str(model), "--params", str(tmp_path / "my_rig_params.toml")]
+    assert main(gen + ["droptest", *common, "--sink", "3.05", "--duration", "0.4", "--out", str(tmp_path / "d")]) == 0
+    rows = list(csv.DictReader(open(tmp_path / "d" / "summary.csv")))
+    assert len(rows) == 4 and all(float(r["energy_balance_rel_err"]) < 1e-2 for r in rows)
+    assert "force_tyre_N" in open(tmp_path / "d" / "histories" / "passive_3.05.csv").readline()
+    assert main(gen + ["touchdown", *common, "--duration", "0.4", "--out", str(tmp_path / "t")]) == 0
+    assert "shock_force_max_N" in open(tmp_path / "t" / "summary.csv").readline()
+
+
+@pytest.mark.parametrize("edit,message", [
+    (('kind = "tire"', 'kind = "tyre"'), "kind = 'tyre': must be one of"),
+    (('bottom = "ground"', 'bottom = "z1"'), "a tire's bottom must be a runway [[input]]"),
+    (('lift_on = "z1"', 'lift_on = "z9"'), "[gravity] unknown coordinate(s) ['z9']"),
+    (('acceleration = "g"', 'acceleration = "gee"'), "[gravity] acceleration = 'gee' is not a declared parameter"),
+    (('bottom = "z2"', 'bottom = "ground"'), "only a kind = \"tire\" element may end on a runway input"),
+])
+def test_bad_drop_model_descriptions_are_one_line_errors(tmp_path, capsys, edit, message):
+    from mrgear.derive.description import MODELS_DIR
+
+    text = (MODELS_DIR / "droprig.toml").read_text()
+    assert edit[0] in text
+    bad = tmp_path / "bad.toml"
+    bad.write_text(text.replace(edit[0], edit[1], 1))
+    assert main(["--generated", str(tmp_path / "gen"), "derive", str(bad)]) == 1
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("mrgear derive: error:") and message in err, err
+    assert not (tmp_path / "gen").exists() or not any((tmp_path / "gen").iterdir())
