@@ -109,7 +109,7 @@ def main(argv: list[str] | None = None) -> int:
     previous = signal.signal(signal.SIGTERM, _on_sigterm) if _main_thread() else None
     try:
         out = getattr(args, "out", None)
-        if out is not None and args.command not in ("report", "reproduce"):
+        if out is not None and args.command not in ("report", "reproduce", "fmu"):
             check_output(Path(out))  # before any work: an --out we may not replace
         args.func(args)
     except (MrgearError, ModelDescriptionError) as err:

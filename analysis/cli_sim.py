@@ -114,7 +114,7 @@ def load_model_params(args):
     from mrgear.sim.parameters import load_parameters
 
     params = load_parameters(args.params, resolve_model(args.model))
-    drop_command = getattr(args, "command", None) in ("droptest", "touchdown")
+    drop_command = getattr(args, "command", None) in ("droptest", "touchdown", "fmu")
     model = params.numeric()
     if model.is_touchdown and not drop_command and getattr(args, "command", None) is not None:
         raise MrgearError(f"model '{params.model}' is a drop model (touchdown force elements {list(model.force_kinds)}"
@@ -233,6 +233,16 @@ def register(sub) -> None:
 
     _register_touchdown(sub)
 
+    p = sub.add_parser("fmu", help="export the model as an FMI 2.0 FMU (Model Exchange; --cosim adds Co-Simulation)",
+                       description="Write an FMI 2.0 FMU of a model: C code generated from its description, compiled "
+                                   "with the system C compiler; parameters from --params are the FMU's start values.")
+    add_model_args(p)
+    p.add_argument("--out", type=Path, default=None, metavar="NAME.fmu",
+                   help="the FMU file to write (default: results/<model>.fmu)")
+    p.add_argument("--cosim", action="store_true",
+                   help="also a Co-Simulation interface (fixed-step RK4 inside the FMU, 0.1 ms)")
+    p.set_defaults(func=cmd_fmu)
+
     from . import cli_control
 
     cli_control.register(sub)
@@ -252,6 +262,16 @@ def _drop_laws(args, params) -> list[str]:
     if not controlled_forces(params.numeric()):
         return ["passive"]
     return ["passive", "constant:5", "skyhook", "force-tracking"]
+
+
+def cmd_fmu(args) -> None:
+    from . import fmu
+
+    params = load_model_params(args)
+    out = args.out if args.out is not None else RESULTS / f"{params.model}.fmu"
+    description = args.model if args.model.endswith(".toml") else None
+    path = fmu.build_fmu(params, out, cosim=args.cosim, description=description)
+    print(f"wrote {path}")
 
 
 def cmd_droptest(args) -> None:

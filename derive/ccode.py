@@ -1,0 +1,51 @@
+"""C code of a derived model's structural matrices, for FMUs (``mrgear fmu``).
+
+The same matrices as :mod:`derive.codegen` emits for Python, printed by SymPy's
+C printer after one common-subexpression elimination over all of them, as one
+function of the parameter values at their value references::
+
+    void model_matrices(const double *r, double *M, double *C, double *K, double *BF,
+                        double *BG, double *BGD, double *S, double *SG, double *A, double *Q0)
+
+Arrays are row-major.  Parameters become ``p_<name>`` locals (so a parameter
+named like a C keyword or an argument cannot collide); the output is
+deterministic (sorted symbols, canonical CSE order).
+"""
+
+from __future__ import annotations
+
+import sympy as sp
+
+from .lagrange import DerivedModel
+
+#: (C argument, DerivedModel attribute) in the order of model_matrices' arguments.
+MATRIX_ARGUMENTS = (
+    ("M", "mass"), ("C", "damping"), ("K", "stiffness"), ("BF", "force_input"),
+    ("BG", "ground_displacement_input"), ("BGD", "ground_velocity_input"), ("S", "stroke"),
+    ("SG", "stroke_ground"), ("A", "top_point"), ("Q0", "constant_force"),
+)
+
+
+def matrices_function(model: DerivedModel, value_reference: dict[str, int]) -> str:
+    """The C text of ``model_matrices`` with parameter ``name`` read from ``r[value_reference[name]]``."""
+    rename = {sp.Symbol(p.name, real=True): sp.Symbol(f"p_{p.name}", real=True) for p in model.description.parameters}
+    entries = []
+    for arg, attr in MATRIX_ARGUMENTS:
+        mat = getattr(model, attr)
+        for i in range(mat.rows):
+            for j in range(mat.cols):
+                if mat[i, j] != 0:
+                    entries.append((arg, i * mat.cols + j, mat[i, j].xreplace(rename)))
+    used = sorted({str(s) for _, _, e in entries for s in e.free_symbols})
+    temps, reduced = sp.cse([e for _, _, e in entries], symbols=sp.numbered_symbols("t_"), order="canonical")
+    args = ", ".join(f"double *{arg}" for arg, _ in MATRIX_ARGUMENTS)
+    lines = [f"static void model_matrices(const double *r, {args}) {{", "    int i;"]
+    for arg, attr in MATRIX_ARGUMENTS:
+        mat = getattr(model, attr)
+        if mat.rows * mat.cols:
+            lines.append(f"    for (i = 0; i < {mat.rows * mat.cols}; i++) {arg}[i] = 0.0;")
+    lines += [f"    const double {s} = r[{value_reference[s[2:]]}];" for s in used]
+    lines += [f"    const double {sym} = {sp.ccode(expr)};" for sym, expr in temps]
+    lines += [f"    {arg}[{k}] = {sp.ccode(expr)};" for (arg, k, _), expr in zip(entries, reduced)]
+    lines.append("}")
+    return "\n".join(lines) + "\n"
