@@ -5,7 +5,7 @@ STAMP := $(VENV)/.installed
 MRGEAR := $(VENV)/bin/mrgear
 OUT ?= results
 
-.PHONY: reproduce test derive derive-check modal freq hysteresis simulate compare tune bench sweep droptest touchdown report clean
+.PHONY: reproduce test derive derive-check modal freq hysteresis simulate compare tune bench sweep droptest touchdown fmu report clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -54,6 +54,9 @@ droptest: $(STAMP)
 
 touchdown: $(STAMP)
 	$(MRGEAR) touchdown --out $(OUT)/touchdown
+
+fmu: $(STAMP)
+	mkdir -p $(OUT) && $(MRGEAR) fmu --out $(OUT)/aircraft10.fmu
 
 report: $(STAMP)
 	$(MRGEAR) report --out $(OUT)

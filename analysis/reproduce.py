@@ -12,6 +12,27 @@ DROP_MODELS = {"droptest": "droprig_mr", "droptest_oleo": "droprig"}
 TOUCHDOWN_MODEL = "aircraft10_touchdown"
 
 
+def _fmu(out: Path, params, scenario) -> None:
+    """Export the paper's model as an FMU and run it with FMPy beside mrgear (constant 1 V)."""
+    from mrgear.sim.controllers.factory import build
+    from mrgear.sim.simulate import simulate
+
+    from . import fmu, fmu_check
+
+    try:
+        import fmpy  # noqa: F401
+    except ImportError:
+        print("[reproduce] fmu skipped: pip install 'mrgear[fmu]' for FMPy")
+        return
+    model = params.numeric()
+    result = simulate(params, scenario, build("constant:1", model, None))
+    inputs = simulate(params, scenario, build("constant:1", model, None), dt=1e-4, record_rate=fmu_check.INPUT_RATE)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    path = fmu.build_fmu(params, out.parent / f"{params.model}.fmu")
+    theirs = fmu_check.fmpy_response(path, result, 1.0, model.coordinates, inputs=inputs)
+    fmu_check.report(result, theirs, out, path.name, 1.0, model.roles.body + model.roles.with_role("occupant")[:1])
+
+
 def _drops(out: Path, droptest, load_parameters, load_gains) -> None:
     """CS/FAR 25.473 (3.05 m/s) and 25.723 (3.66 m/s) drops of the MR and the oleo rig."""
     for sub, model in DROP_MODELS.items():
@@ -54,6 +75,7 @@ def run(out: Path, quick: bool = False) -> None:
             load_parameters(None, TOUCHDOWN_MODEL), out / "touchdown", 3.05, 6.0, 0.0,
             ["passive", "constant:5", "skyhook", "force-tracking"],
             load_gains(None, load_parameters(None, TOUCHDOWN_MODEL).numeric()))),
+        ("fmu", lambda: _fmu(out / "fmu", params, scenario)),
         ("bench", lambda: bench.run(params, out / "bench", repeats=10, skip_reference=quick, tune=not quick)),
     ]
     for name, step in steps:

@@ -1,4 +1,4 @@
-"""A wheel of mrgear installs under the one import name `mrgear` and runs outside the checkout.
+"""A wheel of mrgear installs under the one import name `mrgear` and runs outside the checkout (issue 12).
 
 The wheel is built by pip (PEP 517, setuptools' ``package-dir``) and installed
 into a fresh venv; the dependencies come from the test venv through a ``.pth``
@@ -54,7 +54,7 @@ def test_wheel_holds_only_the_mrgear_package(wheel_venv):
     top = {n.split("/")[0] for n in names if not n.split("/")[0].endswith((".dist-info", ".data"))}
     assert top == {"mrgear"}
     for data in ("mrgear/params/aircraft10.toml", "mrgear/scenarios/paper.toml", "mrgear/derive/models/quarter_car.toml",
-                 "mrgear/analysis/paper/aircraft10.toml", "mrgear/generated/aircraft10.py"):
+                 "mrgear/analysis/paper/aircraft10.toml", "mrgear/generated/aircraft10.py", "mrgear/sim/c/mrgear_fmi2.c"):
         assert data in names
 
 
@@ -87,3 +87,8 @@ def test_installed_wheel_runs_modal_simulate_and_derive_outside_the_checkout(whe
     run([mrgear, "modal", "--model", "my_car.toml", "--params", str(ROOT / "params" / "quarter_car.toml"),
          "--out", "my_modal"], work, env)
     assert (work / "my_modal" / "frequencies.csv").read_text() == modes
+
+    # an FMU from the installed package (its C runtime is package data)
+    run([mrgear, "fmu", "--model", "my_car.toml", "--params", str(ROOT / "params" / "quarter_car.toml"),
+         "--out", "my_car.fmu"], work, env)
+    assert (work / "my_car.fmu").stat().st_size > 0
