@@ -24,7 +24,7 @@ from mrgear.sim.drop import SUMMARY_COLUMNS, DropCase, law, nose_up_pitch, run_d
 from mrgear.sim.gains import Gains, render_gains
 
 from .comfort import comfort
-from .output import atomic_output_dir, markdown_table, write_csv, write_json
+from .output import atomic_output_dir, display_path, markdown_table, write_csv, write_json
 from .plotting import plt, save
 
 
@@ -120,7 +120,7 @@ def run_droptest(params, out: Path, sinks: list[float], laws: list[str], gains: 
             write_csv(tmp / "histories" / f"{r.law.replace(':', '_')}_{r.case.sink:g}.csv", names, data)
         write_csv(tmp / "summary.csv", SUMMARY_COLUMNS, [[row[k] for k in SUMMARY_COLUMNS] for row in rows])
         _figures(results, tmp, params.model)
-        text = [f"# Drop test of `{params.model}`", "", f"Parameters: `{params.source}`; lift factor "
+        text = [f"# Drop test of `{params.model}`", "", f"Parameters: `{display_path(params.source)}`; lift factor "
                 f"{'from the parameter file' if lift is None else lift}; {duration:g} s per drop.", "",
                 "![load-stroke](load_stroke.png)", "", "![time histories](time_histories.png)", "",
                 markdown_table(SUMMARY_COLUMNS, [[_short(row[k]) for k in SUMMARY_COLUMNS] for row in rows])]
@@ -189,7 +189,9 @@ def run_touchdown(params, out: Path, sink: float, nose_up_deg: float, roll_deg: 
             f"deg.\n\n![touchdown](touchdown.png)\n\n"
             + markdown_table(["controller", "element", "kind", "F max [N]", "stroke max [m]", "bottomed"],
                              [(g[0], g[1], g[2], f"{g[3]:.4g}", f"{g[4]:.4g}", g[5]) for g in gears]) + "\n"
-            + markdown_table(keys, [[_short(row[k]) for k in keys] for row in rows]))
+            # one column per law: the summary has a row per quantity (summary.csv has a row per law)
+            + markdown_table(["quantity"] + [row["controller"] for row in rows],
+                             [[k] + [_short(row[k]) for row in rows] for k in keys[1:]]))
         write_json(tmp / "summary.json", rows)
     return rows
 
