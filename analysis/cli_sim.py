@@ -280,7 +280,8 @@ def cmd_droptest(args) -> None:
     params = load_model_params(args)
     tune = {"particles": args.particles, "iterations": args.iterations, "seed": args.seed} if args.tune else None
     rows = droptest.run_droptest(params, args.out, args.sink, _drop_laws(args, params), _drop_gains(args, params),
-                                 lift=args.lift, duration=args.duration, dt=args.dt, tune=tune)
+                                 lift=args.lift, duration=args.duration, dt=args.dt, tune=tune,
+                                 clearance=args.clearance)
     for row in rows:
         print(f"{row['controller']:>16s} {row['sink_m_s']:5.2f} m/s: stroke {row['s_max_m']:.3f} m, strut "
               f"{row['strut_force_max_N'] / 1e3:7.1f} kN, efficiency {row['efficiency']:.3f}, "
@@ -293,7 +294,8 @@ def cmd_touchdown(args) -> None:
 
     params = load_model_params(args)
     rows = droptest.run_touchdown(params, args.out, args.sink, args.nose_up, args.roll, _drop_laws(args, params),
-                                  _drop_gains(args, params), lift=args.lift, duration=args.duration)
+                                  _drop_gains(args, params), lift=args.lift, duration=args.duration,
+                                  clearance=args.clearance)
     for row in rows:
         print(f"{row['controller']:>16s}: load factor {row['load_factor']:.2f}, energy balance "
               f"{row['energy_balance_rel_err']:.1e}")
@@ -308,9 +310,10 @@ def _sinks(text: str) -> list[float]:
 
 
 def _lift(text: str) -> float:
+    """A finite number >= 0 (a lift factor, a clearance)."""
     value = finite_float(text)
     if value < 0:
-        raise argparse.ArgumentTypeError(f"a lift factor must be >= 0: {text!r}")
+        raise argparse.ArgumentTypeError(f"must be >= 0: {text!r}")
     return value
 
 
@@ -319,6 +322,7 @@ def _register_touchdown(sub) -> None:
 
     laws = "passive, constant:V, skyhook, force-tracking (default: passive for a model without MR elements; " \
            "else passive, constant:5, skyhook, force-tracking)"
+    clearance_help = "height of the lowest tire above the ground at t = 0, m, >= 0 (default: 0, touching)"
     lift_help = ("lift factor, lift = LIFT x weight; --lift alone is 1.0, lift equal to weight (CS/FAR 25.473) "
                  "(default: the parameter file's)")
     p = sub.add_parser("droptest", help="drop tests of a gear: load-stroke, efficiency, energy balance (CS/FAR 25.723)",
@@ -330,6 +334,7 @@ def _register_touchdown(sub) -> None:
                    help="comma-separated sink speeds, m/s (default: 3.05,3.66: the limit and reserve-energy drops)")
     p.add_argument("--lift", type=_lift, nargs="?", const=1.0, default=None, metavar="LIFT", help=lift_help)
     p.add_argument("--controllers", type=name_list, default=None, help=f"comma-separated laws: {laws}")
+    p.add_argument("--clearance", type=_lift, default=0.0, metavar="M", help=clearance_help)
     p.add_argument("--duration", type=positive_float, default=1.0, help="seconds per drop (default: %(default)s)")
     p.add_argument("--dt", type=positive_float, default=DROP_DT, help="integrator step, s (default: %(default)s)")
     p.add_argument("--tune", action="store_true",
@@ -351,6 +356,7 @@ def _register_touchdown(sub) -> None:
                    help="roll coordinate at touchdown, degrees, the model's sign convention (default: %(default)s)")
     p.add_argument("--lift", type=_lift, nargs="?", const=1.0, default=None, metavar="LIFT", help=lift_help)
     p.add_argument("--controllers", type=name_list, default=None, help=f"comma-separated laws: {laws}")
+    p.add_argument("--clearance", type=_lift, default=0.0, metavar="M", help=clearance_help)
     p.add_argument("--duration", type=positive_float, default=1.0, help="seconds (default: %(default)s)")
     p.add_argument("--out", type=Path, default=RESULTS / "touchdown", help="output directory (default: %(default)s)")
     p.set_defaults(func=cmd_touchdown)

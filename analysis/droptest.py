@@ -98,7 +98,7 @@ def _figures(results, tmp: Path, title: str) -> None:
 
 def run_droptest(params, out: Path, sinks: list[float], laws: list[str], gains: Gains | None = None,
                  lift: float | None = None, duration: float = 1.0, dt: float | None = None,
-                 tune: dict | None = None) -> list[dict]:
+                 tune: dict | None = None, clearance: float = 0.0) -> list[dict]:
     """Drop ``params``' model at every sink speed with every law; write the outputs; return the summary rows."""
     drop = setup(params, lift)
     tuned = None
@@ -111,7 +111,7 @@ def run_droptest(params, out: Path, sinks: list[float], laws: list[str], gains: 
         gains = Gains("tuned", tuple(tuned.gains.per_force), {"force-tracking": tuned.gains})
     built = [law(name, drop, gains) for name in laws]
     kwargs = {} if dt is None else {"dt": dt}
-    results = run_drops(drop, [DropCase(s, lift=None) for s in sinks], built, duration=duration, **kwargs)
+    results = run_drops(drop, [DropCase(s, clearance=clearance) for s in sinks], built, duration=duration, **kwargs)
     rows = [r.summary() for r in results]
     with atomic_output_dir(out) as tmp:
         (tmp / "histories").mkdir()
@@ -141,11 +141,12 @@ def _short(value):
 
 
 def run_touchdown(params, out: Path, sink: float, nose_up_deg: float, roll_deg: float, laws: list[str],
-                  gains: Gains | None = None, lift: float | None = None, duration: float = 1.0) -> list[dict]:
+                  gains: Gains | None = None, lift: float | None = None, duration: float = 1.0,
+                  clearance: float = 0.0) -> list[dict]:
     """Land the aircraft model at ``sink`` (m/s), nose up by ``nose_up_deg`` and rolled ``roll_deg`` (the model's
     roll coordinate, degrees); per law write gear loads, attitude and occupant accelerations."""
     drop = setup(params, lift)
-    case = DropCase(sink, pitch=nose_up_pitch(drop, nose_up_deg), roll=float(np.radians(roll_deg)))
+    case = DropCase(sink, pitch=nose_up_pitch(drop, nose_up_deg), roll=float(np.radians(roll_deg)), clearance=clearance)
     results = run_drops(drop, [case], [law(name, drop, gains) for name in laws], duration=duration)
     roles = dict(zip(drop.coordinates, drop.roles))
     occupants = [c for c, r in roles.items() if r in ("occupant", "seat")]
