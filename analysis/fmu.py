@@ -62,14 +62,18 @@ class Variable:
 
 def _element_parameters(params, desc) -> list[tuple[str, float, str, str]]:
     """(FMU name, value, unit, description) of every force element parameter, and the row recipe keys."""
+    from mrgear.sim.force_elements import UNITS
+    from mrgear.sim.parameters import DAMPER_UNITS
+
     out = []
     kinds = {f.name: f.kind for f in desc.forces}
     if any(k == "mr_damper" for k in kinds.values()):
         for f in fields(params.damper):
-            out.append((f"mr_damper_{f.name}", getattr(params.damper, f.name), "", f"MR damper (eqs 1-6): {f.name}"))
+            out.append((f"mr_damper_{f.name}", getattr(params.damper, f.name), DAMPER_UNITS[f.name],
+                        f"MR damper (eqs 1-6): {f.name}"))
         for name, scale in zip([f.name for f in desc.forces], params.force_scaling):
             if kinds[name] == "mr_damper":
-                out.append((f"gear_force_scaling_{name}", float(scale), "", f"force scaling of '{name}'"))
+                out.append((f"gear_force_scaling_{name}", float(scale), "1", f"force scaling of '{name}'"))
     for name, kind in kinds.items():
         if kind == "mr_damper":
             continue
@@ -78,13 +82,13 @@ def _element_parameters(params, desc) -> list[tuple[str, float, str, str]]:
             value = getattr(element, f.name)
             if f.name == "valve":
                 for g in fields(value):
-                    out.append((f"element_{name}_valve_{g.name}", getattr(value, g.name), "",
+                    out.append((f"element_{name}_valve_{g.name}", getattr(value, g.name), DAMPER_UNITS[g.name],
                                 f"MR valve of '{name}': {g.name}"))
             elif f.name == "gas_law":
-                out.append((f"element_{name}_linear_gas", 1.0 if value == "linear" else 0.0, "",
+                out.append((f"element_{name}_linear_gas", 1.0 if value == "linear" else 0.0, "1",
                             f"'{name}': 1 for the linear gas law, 0 polytropic"))
             else:
-                out.append((f"element_{name}_{f.name}", float(value), "", f"'{name}' ({kind}): {f.name}"))
+                out.append((f"element_{name}_{f.name}", float(value), UNITS[f.name], f"'{name}' ({kind}): {f.name}"))
     return out
 
 
@@ -293,7 +297,15 @@ def build_fmu(params, out: Path, cosim: bool = False, description: str | Path | 
     digest = source_hash(desc)
     guid = "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, f"mrgear:{desc.name}:{digest}")) + "}"
     model = derive(desc)
-    with tempfile.TemporaryDirectory(prefix=".mrgear-fmu-", dir=out.parent if out.parent.exists() else None) as tmp:
+    try:
+        return _write(params, desc, model, guid, digest, cosim, out, headers, cc)
+    except OSError as err:
+        raise FMUError(f"--out {out}: cannot write there ({err.strerror or err})") from None
+
+
+def _write(params, desc, model, guid: str, digest: str, cosim: bool, out: Path, headers: Path, cc: str) -> Path:
+    out.parent.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(prefix=".mrgear-fmu-", dir=out.parent) as tmp:
         tmp = Path(tmp)
         (tmp / "sources").mkdir()
         (tmp / "binaries" / PLATFORM).mkdir(parents=True)
@@ -310,7 +322,6 @@ def build_fmu(params, out: Path, cosim: bool = False, description: str | Path | 
         with zipfile.ZipFile(part, "w", zipfile.ZIP_DEFLATED) as z:
             for path in sorted(p for p in tmp.rglob("*") if p.is_file() and p != part):
                 z.write(path, path.relative_to(tmp).as_posix())
-        out.parent.mkdir(parents=True, exist_ok=True)
         os.replace(part, out)
     return out
 

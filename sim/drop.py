@@ -40,6 +40,10 @@ from .parameters import ModelParameters
 DEFAULT_DT = 5e-5
 DEFAULT_RECORD_RATE = 2000.0  # Hz
 STRUT_KINDS = (OLEO, MR_STRUT)
+#: rad: the descriptions are linear in their angles (small-angle forms), so attitudes stay small
+MAX_ATTITUDE = np.radians(20.0)
+#: omega dt of the stiffest element (end stop or tire) a step may take: RK4 is stable to 2.8, accurate well below
+MAX_OMEGA_DT = 1.0
 
 
 class DropError(MrgearError, ValueError):
@@ -359,9 +363,16 @@ def run_drops(drop: DropSetup, cases: list[DropCase], laws: list[DropLaw], durat
             raise DropError(f"{what} = {value!r}: must be a positive finite number")
     if any(not (np.isfinite(c.sink) and c.sink >= 0) for c in cases):
         raise DropError(f"sink speeds {[c.sink for c in cases]}: each must be a finite number >= 0 m/s")
+    for c in cases:
+        if max(abs(c.pitch), abs(c.roll)) > MAX_ATTITUDE:
+            raise DropError(f"attitude {np.degrees(c.pitch):.3g} deg pitch, {np.degrees(c.roll):.3g} deg roll: the model "
+                            f"is linear in its angles (small-angle form); keep them within "
+                            f"{np.degrees(MAX_ATTITUDE):.0f} deg")
+    _check_step(drop, dt)
     n_steps = int(round(duration / dt))
     rec_every = max(1, int(round(1.0 / (record_rate * dt))))
     ctrl_every = max(1, int(round(1.0 / (control_rate * dt))))
+    _check_memory(len(cases) * len(laws) * (n_steps // rec_every + 1) * len(signal_names(drop)) * 8.0)
     results: dict[tuple[int, int], DropResult] = {}
     setups = {c.lift: (drop if c.lift is None else setup(drop.params, c.lift)) for c in cases}
     names = signal_names(drop)
@@ -388,6 +399,36 @@ def run_drops(drop: DropSetup, cases: list[DropCase], laws: list[DropLaw], durat
                 results[(k, m)] = DropResult(this, cases[k], laws[m].name, t, out[b], [n for n, _ in names],
                                              [u for _, u in names], summary[b])
     return [results[(k, m)] for k in range(len(cases)) for m in range(len(laws))]
+
+
+def stiffest_rate(drop: DropSetup) -> float:
+    """rad/s: the highest natural frequency with every end stop and tire spring engaged (the step's limit)."""
+    from .force_elements import K_STOP, T_K
+
+    K = drop.K.copy()
+    for i in range(drop.nf):
+        k = drop.rows[i, K_STOP] if i in drop.struts else (drop.rows[i, T_K] if i in drop.tires else 0.0)
+        K += k * np.outer(drop.S[i], drop.S[i])
+    return float(np.sqrt(max(np.max(np.real(np.linalg.eigvals(np.linalg.solve(drop.M, K)))), 0.0)))
+
+
+def _check_step(drop: DropSetup, dt: float) -> None:
+    omega = stiffest_rate(drop)
+    if omega * dt > MAX_OMEGA_DT:
+        raise DropError(f"dt = {dt:g} s is too long for the end stops and tires of '{drop.name}' (stiffest mode "
+                        f"{omega:.4g} rad/s): use --dt {MAX_OMEGA_DT / omega:.2g} or less")
+
+
+def _check_memory(n_bytes: float) -> None:
+    import os
+
+    try:
+        total = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError, AttributeError):
+        return
+    if n_bytes > 0.5 * total:
+        raise DropError(f"the drops need {n_bytes / 2 ** 30:.1f} GiB of memory for their records, more than half of "
+                        f"this machine's {total / 2 ** 30:.1f} GiB: shorten --duration or run fewer cases")
 
 
 def _diverged(drop: DropSetup, status, dt: float, case: DropCase, law_name: str) -> str:

@@ -140,6 +140,10 @@ class MRStrutParams(GasSpringParams):
 
 
 _GAS_KEYS = [f.name for f in fields(GasSpringParams) if f.name != "gas_law"]
+#: SI unit of every element parameter (the FMU's units, sim.force_elements' docstrings)
+UNITS = {"stiffness": "N/m", "damping": "N.s/m", "piston_area": "m2", "gas_pressure": "Pa", "gas_volume": "m3",
+         "polytropic_index": "1", "stroke_max": "m", "stop_stiffness": "N/m", "oil_density": "kg/m3",
+         "discharge_coefficient": "1", "orifice_area": "m2"}
 SCHEMAS = {
     "tire": {"stiffness": "N/m", "damping": "N s/m"},
     "oleo": {k: "" for k in _GAS_KEYS + ["oil_density", "discharge_coefficient", "orifice_area"]},

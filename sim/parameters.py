@@ -67,6 +67,11 @@ class MRDamperParams:
         return self.c0a + self.c0b * voltage
 
 
+#: SI unit of every MRDamperParams field (the attribute docstring above)
+DAMPER_UNITS = {"k1": "N/m", "k0": "N/m", "c0a": "N.s/m", "c0b": "N.s/(m.V)", "c1a": "N.s/m", "c1b": "N.s/(m.V)",
+                "A": "1", "alpha_a": "N/m", "alpha_b": "N/(m.V)", "gamma": "1/m2", "beta": "1/m2", "eta": "1/s",
+                "n": "1", "x0": "m"}
+
 _DAMPER_SIGN_FREE = {"x0"}          # any finite value
 _DAMPER_NONNEGATIVE = {"c0b", "c1b", "alpha_b"}  # voltage sensitivities may be zero
 

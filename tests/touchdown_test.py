@@ -257,3 +257,20 @@ def test_bad_drop_model_descriptions_are_one_line_errors(tmp_path, capsys, edit,
     err = capsys.readouterr().err.strip()
     assert err.startswith("mrgear derive: error:") and message in err, err
     assert not (tmp_path / "gen").exists() or not any((tmp_path / "gen").iterdir())
+
+
+@pytest.mark.parametrize("argv,message", [
+    (["droptest", "--dt", "0.01"], "too long for the end stops and tires"),
+    (["droptest", "--duration", "1e9"], "GiB of memory"),
+    (["droptest", "--controllers", "constant:9"], "voltage must be in [0, 5] V"),
+    (["droptest", "--model", "droprig", "--controllers", "skyhook"], "needs an MR element"),
+    (["droptest", "--lift", "1e30", "--duration", "0.1"], "drop diverged at t ="),
+    (["touchdown", "--nose-up", "80"], "keep them within 20 deg"),
+    (["fmu", "--out", "/proc/mrgear-test.fmu"], "cannot write there"),
+])
+def test_bad_drop_and_fmu_options_are_one_line_errors(tmp_path, capsys, argv, message):
+    out = [] if argv[0] == "fmu" else ["--out", str(tmp_path / "o")]
+    assert main(argv + out) == 1
+    err = capsys.readouterr().err.strip()
+    assert err.startswith(f"mrgear {argv[0]}: error:") and message in err and "\n" not in err, err
+    assert not (tmp_path / "o").exists()
