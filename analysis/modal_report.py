@@ -18,7 +18,8 @@ from .plotting import plt, save
 
 def derived_symbolic(model_name: str, key: str) -> sp.Matrix:
     """M, C or K of a generated model as a SymPy matrix."""
-    return real_matrix(load_generated(model_name).SYMBOLIC[key])
+    module = load_generated(model_name)
+    return real_matrix(module.SYMBOLIC[key], [name for name, *_ in module.PARAMETERS])
 
 
 def paper_comparison_rows(params: ModelParameters, modes: modal.Modes, printed: PrintedModel):

@@ -49,19 +49,28 @@ class Study:
         return self.figures.get(key, (stem, title))
 
 
-def real_matrix(rows) -> sp.Matrix:
-    """A matrix of SymPy expression strings, every symbol real (as the derivation's are)."""
-    def real(text: str) -> sp.Expr:
-        expr = sp.sympify(text)
-        return expr.xreplace({s: sp.Symbol(s.name, real=True) for s in expr.free_symbols})
-    return sp.Matrix([[real(cell) for cell in row] for row in rows])
+def real_matrix(rows, names: list[str]) -> sp.Matrix:
+    """A matrix of expression strings in ``names`` (real symbols, as the derivation's are).
+
+    Read by the same whitelist as model descriptions (derive.expressions): a study file is data.
+    """
+    from mrgear.derive.expressions import parse
+
+    symbols = {n: sp.Symbol(n, real=True) for n in names}
+    return sp.Matrix([[parse(cell, symbols) for cell in row] for row in rows])
+
+
+def _parameter_names(model: str) -> list[str]:
+    from mrgear.sim.model import load_generated
+
+    return [name for name, *_ in load_generated(model).PARAMETERS]
 
 
 def _study(path: Path, raw: dict) -> Study:
     printed = PrintedModel(
         published_frequencies=np.array(raw["published_natural_frequencies_rad_s"]),
         mass_diagonal=raw["printed_mass_diagonal"],
-        stiffness=real_matrix(raw["printed_stiffness"]),
+        stiffness=real_matrix(raw["printed_stiffness"], _parameter_names(raw["model"])),
         equation_of_row=raw["equation_of_row"],
     )
     figures = {k: (v[0], v[1]) for k, v in raw.get("figures", {}).items()}
