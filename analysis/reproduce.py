@@ -35,9 +35,12 @@ def _fmu(out: Path, params, scenario) -> None:
 
 def _drops(out: Path, droptest, load_parameters, load_gains) -> None:
     """CS/FAR 25.473 (3.05 m/s) and 25.723 (3.66 m/s) drops of the MR and the oleo rig."""
+    from mrgear.sim.gains import controlled_forces
+
     for sub, model in DROP_MODELS.items():
         params = load_parameters(None, model)
-        laws = ["passive"] if model == "droprig" else ["passive", "constant:5", "skyhook", "force-tracking"]
+        has_mr = bool(controlled_forces(params.numeric()))
+        laws = ["passive", "constant:5", "skyhook", "force-tracking"] if has_mr else ["passive"]
         droptest.run_droptest(params, out / sub, [3.05, 3.66], laws, load_gains(None, params.numeric()))
 
 
