@@ -68,7 +68,7 @@ def name_list(text: str) -> list[str]:
     return names
 
 
-def add_model_args(p: argparse.ArgumentParser, gains: bool = False) -> None:
+def add_model_args(p: argparse.ArgumentParser, gains: bool = False, gains_writer: str = "mrgear tune") -> None:
     """--model, --params (and --gains for commands that run voltage laws)."""
     p.add_argument("--model", default=DEFAULT_MODEL, metavar="NAME|FILE.toml",
                    help="a model shipped in derive/models, or a model description file derived with "
@@ -77,7 +77,7 @@ def add_model_args(p: argparse.ArgumentParser, gains: bool = False) -> None:
                    help="parameter TOML file (default: params/<model>.toml)")
     if gains:
         p.add_argument("--gains", type=Path, default=None, metavar="FILE",
-                       help="controller gains TOML file, as `mrgear tune` writes it (default: params/<model>.gains.toml "
+                       help=f"controller gains TOML file, as `{gains_writer}` writes it (default: params/<model>.gains.toml "
                             "if it exists; the paper's Table 2 for aircraft10)")
 
 
@@ -328,7 +328,7 @@ def _register_touchdown(sub) -> None:
     p = sub.add_parser("droptest", help="drop tests of a gear: load-stroke, efficiency, energy balance (CS/FAR 25.723)",
                        description="Drop a drop-rig model at each sink speed with each touchdown law; writes time "
                                    "histories, load-stroke curves and summary.csv.")
-    add_model_args(p, gains=True)
+    add_model_args(p, gains=True, gains_writer="mrgear droptest --tune")
     p.set_defaults(model="droprig_mr")
     p.add_argument("--sink", type=_sinks, default=[3.05, 3.66],
                    help="comma-separated sink speeds, m/s (default: 3.05,3.66: the limit and reserve-energy drops)")
@@ -347,7 +347,7 @@ def _register_touchdown(sub) -> None:
 
     p = sub.add_parser("touchdown", help="an aircraft's landing impact: gear loads, attitude, occupant accelerations",
                        description="Land an aircraft drop model at a sink speed and attitude with each touchdown law.")
-    add_model_args(p, gains=True)
+    add_model_args(p, gains=True, gains_writer="mrgear droptest --tune")
     p.set_defaults(model="aircraft10_touchdown")
     p.add_argument("--sink", type=positive_float, default=3.05, help="sink speed, m/s (default: %(default)s)")
     p.add_argument("--nose-up", type=finite_float, default=6.0,
