@@ -36,7 +36,7 @@ import numpy as np
 from numba import njit
 
 from .errors import MrgearError
-from .mr_damper import bouc_wen
+from .mr_damper import K0, K1, X0, bouc_wen
 
 # Kind codes in the compiled code (derive.description.FORCE_KINDS order).
 MR_DAMPER, TIRE, OLEO, MR_STRUT = 0, 1, 2, 3
@@ -258,8 +258,9 @@ def element_force(s, sd, y, z, u, row):
     Returns ``(F, ydot, zdot, push, stored, dissipating)``: F (N) in the kernel's
     convention (+F on bottom, -F on top), the Bouc-Wen rates of an MR element
     (0 otherwise), the push P = -F (N), the energy stored in its springs (J) and
-    the power it dissipates (W).  The MR valve's whole work counts as
-    dissipated (its internal springs store little).
+    the power it dissipates (W).  An MR valve stores ``k0 (x - y)^2 / 2 + k1 (x - x0)^2 / 2``
+    in its springs and dissipates the rest of its work, ``c1 y'^2 + c0 (x' - y')^2 + alpha z (x' - y')``
+    (the last, hysteretic, term is the Bouc-Wen element's, which can give back a little).
     """
     kind = row[KIND]
     c = -s
@@ -271,8 +272,9 @@ def element_force(s, sd, y, z, u, row):
         return -push, 0.0, 0.0, push, 0.5 * row[T_K] * c * c, push * cd - row[T_K] * c * cd
     if kind == MR_DAMPER:
         yd, zd, f = bouc_wen(s, sd, y, z, u, row[VALVE:VALVE + 14])
-        f *= row[SCALE]
-        return f, yd, zd, -f, 0.0, f * sd
+        energy, power = _valve_springs(s, sd, y, yd, row)
+        scale = row[SCALE]
+        return scale * f, yd, zd, -scale * f, scale * energy, scale * (f * sd - power)
     gas, gas_energy = gas_spring(c, row)
     stop, stop_energy = end_stops(c, row)
     if kind == OLEO:
@@ -281,4 +283,15 @@ def element_force(s, sd, y, z, u, row):
         return -push, 0.0, 0.0, push, gas_energy + stop_energy, orifice * cd
     yd, zd, f = bouc_wen(s, sd, y, z, u, row[VALVE:VALVE + 14])
     push = gas + stop - f
-    return -push, yd, zd, push, gas_energy + stop_energy, f * sd
+    energy, power = _valve_springs(s, sd, y, yd, row)
+    return -push, yd, zd, push, gas_energy + stop_energy + energy, f * sd - power
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _valve_springs(x, xd, y, yd, row):
+    """Energy (J) in an MR valve's springs k0 (x - y) and k1 (x - x0), and its rate (W)."""
+    k0 = row[VALVE + K0]
+    k1 = row[VALVE + K1]
+    x0 = row[VALVE + X0]
+    energy = 0.5 * k0 * (x - y) * (x - y) + 0.5 * k1 * (x - x0) * (x - x0)
+    return energy, k0 * (x - y) * (xd - yd) + k1 * (x - x0) * xd

@@ -42,8 +42,8 @@ def test_energy_balance_closes_and_tires_never_pull(drops):
             assert s["energy_balance_rel_err"] < 1e-2, (r.law, r.case)
             assert s["impact_energy_J"] > 0.5 * 7120 * r.case.sink ** 2 * 0.95
             assert np.min(r.tire_force()) >= 0.0
-            if r.drop.name == "droprig":  # orifice and tire damping only dissipate (an MR valve's work also
-                # holds its internal springs' energy, which it gives back: sim.force_elements)
+            if r.drop.name == "droprig":  # orifice and tire damping only dissipate (an MR valve's hysteretic
+                # Bouc-Wen term gives back a little when its voltage drops: sim.force_elements)
                 assert np.all(np.diff(r["energy_dissipated"]) >= -1e-9 * r["energy_dissipated"][-1])
 
 
