@@ -293,9 +293,10 @@ def cmd_touchdown(args) -> None:
     from . import droptest
 
     params = load_model_params(args)
+    tune = {"particles": args.particles, "iterations": args.iterations, "seed": args.seed} if args.tune else None
     rows = droptest.run_touchdown(params, args.out, args.sink, args.nose_up, args.roll, _drop_laws(args, params),
                                   _drop_gains(args, params), lift=args.lift, duration=args.duration,
-                                  clearance=args.clearance)
+                                  clearance=args.clearance, tune=tune)
     for row in rows:
         print(f"{row['controller']:>16s}: load factor {row['load_factor']:.2f}, energy balance "
               f"{row['energy_balance_rel_err']:.1e}")
@@ -315,6 +316,15 @@ def _lift(text: str) -> float:
     if value < 0:
         raise argparse.ArgumentTypeError(f"must be >= 0: {text!r}")
     return value
+
+
+def _tune_args(p, where: str) -> None:
+    p.add_argument("--tune", action="store_true",
+                   help=f"first tune the force-tracking law by PSO on {where} (efficiency and peak strut force; "
+                        "bottoming penalised); writes gains.toml")
+    p.add_argument("--particles", type=at_least_two, default=20, help="PSO particles with --tune (default: %(default)s)")
+    p.add_argument("--iterations", type=positive_int, default=20, help="PSO iterations with --tune (default: %(default)s)")
+    p.add_argument("--seed", type=int, default=0, help="PSO seed with --tune (default: %(default)s)")
 
 
 def _register_touchdown(sub) -> None:
@@ -337,11 +347,7 @@ def _register_touchdown(sub) -> None:
     p.add_argument("--clearance", type=_lift, default=0.0, metavar="M", help=clearance_help)
     p.add_argument("--duration", type=positive_float, default=1.0, help="seconds per drop (default: %(default)s)")
     p.add_argument("--dt", type=positive_float, default=DROP_DT, help="integrator step, s (default: %(default)s)")
-    p.add_argument("--tune", action="store_true",
-                   help="first tune the force-tracking law by PSO at the sink speeds; writes gains.toml")
-    p.add_argument("--particles", type=at_least_two, default=20, help="PSO particles with --tune (default: %(default)s)")
-    p.add_argument("--iterations", type=positive_int, default=20, help="PSO iterations with --tune (default: %(default)s)")
-    p.add_argument("--seed", type=int, default=0, help="PSO seed with --tune (default: %(default)s)")
+    _tune_args(p, "the sink speeds")
     p.add_argument("--out", type=Path, default=RESULTS / "droptest", help="output directory (default: %(default)s)")
     p.set_defaults(func=cmd_droptest)
 
@@ -358,5 +364,6 @@ def _register_touchdown(sub) -> None:
     p.add_argument("--controllers", type=name_list, default=None, help=f"comma-separated laws: {laws}")
     p.add_argument("--clearance", type=_lift, default=0.0, metavar="M", help=clearance_help)
     p.add_argument("--duration", type=positive_float, default=1.0, help="seconds (default: %(default)s)")
+    _tune_args(p, "this touchdown")
     p.add_argument("--out", type=Path, default=RESULTS / "touchdown", help="output directory (default: %(default)s)")
     p.set_defaults(func=cmd_touchdown)

@@ -142,11 +142,21 @@ def _short(value):
 
 def run_touchdown(params, out: Path, sink: float, nose_up_deg: float, roll_deg: float, laws: list[str],
                   gains: Gains | None = None, lift: float | None = None, duration: float = 1.0,
-                  clearance: float = 0.0) -> list[dict]:
+                  clearance: float = 0.0, tune: dict | None = None) -> list[dict]:
     """Land the aircraft model at ``sink`` (m/s), nose up by ``nose_up_deg`` and rolled ``roll_deg`` (the model's
-    roll coordinate, degrees); per law write gear loads, attitude and occupant accelerations."""
+    roll coordinate, degrees); per law write gear loads, attitude and occupant accelerations.  ``tune``
+    ({particles, iterations, seed}): first tune the force-tracking law by PSO on this touchdown."""
     drop = setup(params, lift)
     case = DropCase(sink, pitch=nose_up_pitch(drop, nose_up_deg), roll=float(np.radians(roll_deg)), clearance=clearance)
+    tuned = None
+    if tune is not None:
+        from mrgear.sim.drop_tuning import tune_force_tracking
+        from mrgear.sim.pso import PSOSettings
+
+        tuned = tune_force_tracking(drop, [sink], PSOSettings(particles=tune["particles"],
+                                                              iterations=tune["iterations"], seed=tune["seed"]),
+                                    duration=min(duration, 0.8), cases=[case])
+        gains = Gains("tuned", tuple(tuned.gains.per_force), {"force-tracking": tuned.gains})
     results = run_drops(drop, [case], [law(name, drop, gains) for name in laws], duration=duration)
     roles = dict(zip(drop.coordinates, drop.roles))
     occupants = [c for c, r in roles.items() if r in ("occupant", "seat")]
@@ -194,6 +204,12 @@ def run_touchdown(params, out: Path, sink: float, nose_up_deg: float, roll_deg: 
             + markdown_table(["quantity"] + [row["controller"] for row in rows],
                              [[k] + [_short(row[k]) for row in rows] for k in keys[1:]]))
         write_json(tmp / "summary.json", rows)
+        if tuned is not None:
+            (tmp / "gains.toml").write_text(render_gains(
+                tuned.gains, tuple(tuned.gains.per_force),
+                f"force-tracking gains of model '{params.model}' tuned by `mrgear touchdown --tune` (PSO "
+                f"{tune['particles']} x {tune['iterations']}, seed {tune['seed']}) at {sink:g} m/s, "
+                f"{nose_up_deg:g} deg nose up: J = {tuned.fitness:.4f}.\nUse with --gains FILE."))
     return rows
 
 

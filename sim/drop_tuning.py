@@ -46,10 +46,10 @@ def _law(drop: DropSetup, x: np.ndarray, vmax: float) -> DropLaw:
 
 
 def tune_force_tracking(drop: DropSetup, sinks: list[float], settings: PSOSettings = PSOSettings(particles=20,
-                        iterations=20), duration: float = 0.6, vmax: float = 5.0,
-                        progress: bool = True) -> TouchdownTuning:
-    """Tune the force-tracking law on ``drop`` at the sink speeds ``sinks`` (m/s)."""
-    cases = [DropCase(s) for s in sinks]
+                        iterations=20), duration: float = 0.6, vmax: float = 5.0, progress: bool = True,
+                        cases: list[DropCase] | None = None) -> TouchdownTuning:
+    """Tune the force-tracking law on ``drop`` at the sink speeds ``sinks`` (m/s), level, or on ``cases``."""
+    cases = cases if cases is not None else [DropCase(s) for s in sinks]
     passive = run_drops(drop, cases, [law("passive", drop)], duration=duration)
     reference_peak = np.array([r.summary()["strut_force_max_N"] for r in passive])
 

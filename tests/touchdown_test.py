@@ -274,3 +274,15 @@ def test_bad_drop_and_fmu_options_are_one_line_errors(tmp_path, capsys, argv, me
     err = capsys.readouterr().err.strip()
     assert err.startswith(f"mrgear {argv[0]}: error:") and message in err and "\n" not in err, err
     assert not (tmp_path / "o").exists()
+
+
+def test_touchdown_tune_writes_gains_that_load_back(tmp_path):
+    out = tmp_path / "tdt"
+    assert main(["touchdown", "--tune", "--particles", "4", "--iterations", "2", "--duration", "0.4",
+                 "--controllers", "force-tracking", "--out", str(out)]) == 0
+    again = tmp_path / "again"
+    assert main(["touchdown", "--gains", str(out / "gains.toml"), "--duration", "0.4",
+                 "--controllers", "force-tracking", "--out", str(again)]) == 0
+    first = list(csv.DictReader(open(out / "summary.csv")))[0]
+    second = list(csv.DictReader(open(again / "summary.csv")))[0]
+    assert float(first["load_factor"]) == pytest.approx(float(second["load_factor"]), rel=1e-9)
