@@ -103,12 +103,7 @@ def run_droptest(params, out: Path, sinks: list[float], laws: list[str], gains: 
     drop = setup(params, lift)
     tuned = None
     if tune is not None:
-        from mrgear.sim.drop_tuning import tune_force_tracking
-        from mrgear.sim.pso import PSOSettings
-
-        tuned = tune_force_tracking(drop, sinks, PSOSettings(particles=tune["particles"],
-                                                             iterations=tune["iterations"], seed=tune["seed"]))
-        gains = Gains("tuned", tuple(tuned.gains.per_force), {"force-tracking": tuned.gains})
+        tuned, gains = _tune(drop, sinks, tune)
     built = [law(name, drop, gains) for name in laws]
     kwargs = {} if dt is None else {"dt": dt}
     results = run_drops(drop, [DropCase(s, clearance=clearance) for s in sinks], built, duration=duration, **kwargs)
@@ -125,15 +120,28 @@ def run_droptest(params, out: Path, sinks: list[float], laws: list[str], gains: 
                 "![load-stroke](load_stroke.png)", "", "![time histories](time_histories.png)", "",
                 markdown_table(SUMMARY_COLUMNS, [[_short(row[k]) for k in SUMMARY_COLUMNS] for row in rows])]
         if tuned is not None:
-            (tmp / "gains.toml").write_text(render_gains(
-                tuned.gains, tuple(tuned.gains.per_force),
-                f"force-tracking gains of model '{params.model}' tuned by `mrgear droptest --tune` (PSO "
-                f"{tune['particles']} x {tune['iterations']}, seed {tune['seed']}) at sinks {sinks} m/s: "
-                f"J = {tuned.fitness:.4f}.\nUse with --gains FILE."))
+            _write_gains(tmp / "gains.toml", tuned, params.model, "droptest", tune, f"at sinks {sinks} m/s")
             text += ["", f"Force-tracking gains tuned by PSO: J = {tuned.fitness:.4f} (`gains.toml`)."]
         (tmp / "summary.md").write_text("\n".join(text) + "\n")
         write_json(tmp / "summary.json", rows)
     return rows
+
+
+def _tune(drop, sinks: list[float], tune: dict, cases=None, duration: float = 0.6):
+    """PSO-tuned force-tracking gains (sim.drop_tuning) and the Gains that carry them."""
+    from mrgear.sim.drop_tuning import tune_force_tracking
+    from mrgear.sim.pso import PSOSettings
+
+    settings = PSOSettings(particles=tune["particles"], iterations=tune["iterations"], seed=tune["seed"])
+    tuned = tune_force_tracking(drop, sinks, settings, duration=duration, cases=cases)
+    return tuned, Gains("tuned", tuple(tuned.gains.per_force), {"force-tracking": tuned.gains})
+
+
+def _write_gains(path: Path, tuned, model: str, command: str, tune: dict, where: str) -> None:
+    path.write_text(render_gains(
+        tuned.gains, tuple(tuned.gains.per_force),
+        f"force-tracking gains of model '{model}' tuned by `mrgear {command} --tune` (PSO {tune['particles']} x "
+        f"{tune['iterations']}, seed {tune['seed']}) {where}: J = {tuned.fitness:.4f}.\nUse with --gains FILE."))
 
 
 def _short(value):
@@ -150,13 +158,7 @@ def run_touchdown(params, out: Path, sink: float, nose_up_deg: float, roll_deg: 
     case = DropCase(sink, pitch=nose_up_pitch(drop, nose_up_deg), roll=float(np.radians(roll_deg)), clearance=clearance)
     tuned = None
     if tune is not None:
-        from mrgear.sim.drop_tuning import tune_force_tracking
-        from mrgear.sim.pso import PSOSettings
-
-        tuned = tune_force_tracking(drop, [sink], PSOSettings(particles=tune["particles"],
-                                                              iterations=tune["iterations"], seed=tune["seed"]),
-                                    duration=min(duration, 0.8), cases=[case])
-        gains = Gains("tuned", tuple(tuned.gains.per_force), {"force-tracking": tuned.gains})
+        tuned, gains = _tune(drop, [sink], tune, cases=[case], duration=min(duration, 0.8))
     results = run_drops(drop, [case], [law(name, drop, gains) for name in laws], duration=duration)
     roles = dict(zip(drop.coordinates, drop.roles))
     occupants = [c for c, r in roles.items() if r in ("occupant", "seat")]
@@ -205,11 +207,8 @@ def run_touchdown(params, out: Path, sink: float, nose_up_deg: float, roll_deg: 
                              [[k] + [_short(row[k]) for row in rows] for k in keys[1:]]))
         write_json(tmp / "summary.json", rows)
         if tuned is not None:
-            (tmp / "gains.toml").write_text(render_gains(
-                tuned.gains, tuple(tuned.gains.per_force),
-                f"force-tracking gains of model '{params.model}' tuned by `mrgear touchdown --tune` (PSO "
-                f"{tune['particles']} x {tune['iterations']}, seed {tune['seed']}) at {sink:g} m/s, "
-                f"{nose_up_deg:g} deg nose up: J = {tuned.fitness:.4f}.\nUse with --gains FILE."))
+            _write_gains(tmp / "gains.toml", tuned, params.model, "touchdown", tune,
+                         f"at {sink:g} m/s, {nose_up_deg:g} deg nose up")
     return rows
 
 
