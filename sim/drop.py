@@ -124,6 +124,10 @@ class DropSetup:
     def nf(self) -> int:
         return len(self.forces)
 
+    def kernel_model(self) -> tuple:
+        """The arrays the drop kernel takes, in its order (sim.drop_kernel.run_drop)."""
+        return (self.M, self.K, self.C, self.G, self.g0, self.Q0, self.S, self.A_top, self.rows)
+
     def of_kind(self, *codes: int) -> list[int]:
         return [i for i in range(self.nf) if self.rows[i, KIND] in codes]
 
@@ -389,9 +393,8 @@ def run_drops(drop: DropSetup, cases: list[DropCase], laws: list[DropLaw], durat
             out = np.zeros((len(pairs), n_rec, len(names)))
             summary = np.zeros((len(pairs), this.nf, 3))
             status = np.zeros((len(pairs), 2), np.int64)
-            drop_kernel.run_drop_batch(this.M, this.K, this.C, this.G, this.g0, this.Q0, this.S, this.A_top,
-                                       this.rows, x0, dt, n_steps, rec_every, ctrl_every, kind, ctrl_p, out, summary,
-                                       status)
+            drop_kernel.run_drop_batch(this.kernel_model(), x0, dt, n_steps, rec_every, ctrl_every, kind, ctrl_p, out,
+                                       summary, status)
             t = np.arange(n_rec) * rec_every * dt
             for b, (k, m) in enumerate(pairs):
                 if status[b, 0] != drop_kernel.OK:

@@ -134,15 +134,19 @@ def _energies(x, n, nf, M, K, Q0, q0, S, rows):
 
 
 @njit(cache=True, error_model="numpy")
-def run_drop(M, K, C, G, g0, Q0, S, A_top, rows, x0, dt, n_steps, rec_every, ctrl_every, ctrl_kind, ctrl_p,
-             out, summary):
+def run_drop(model, x0, dt, n_steps, rec_every, ctrl_every, ctrl_kind, ctrl_p, out, summary):
     """Integrate one drop from state ``x0``; fill ``out`` (records) and ``summary`` (SUMMARY_COLUMNS per element).
+
+    ``model`` is the tuple of arrays sim.drop.DropSetup.kernel_model() builds:
+    ``(M, K, C, G, g0, Q0, S, A_top, rows)`` with ``G = M^-1 [-K, -C, B_F]``,
+    ``g0 = M^-1 Q0`` and one parameter row per force element.
 
     Record layout (sim.drop.signal_names): q, qd, qdd; per element compression,
     compression rate, push, commanded V, filtered u; kinetic, stored,
     dissipated energy and the work of gravity and lift.  Returns ``(OK, -1)``,
     ``(step, state index)`` of a non-finite state or ``(step, CAUSE_SUBSTEP_CAP)``.
     """
+    M, K, C, G, g0, Q0, S, A_top, rows = model
     n = M.shape[0]
     nf = S.shape[0]
     nx = x0.shape[0]
@@ -233,11 +237,9 @@ def run_drop(M, K, C, G, g0, Q0, S, A_top, rows, x0, dt, n_steps, rec_every, ctr
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
-def run_drop_batch(M, K, C, G, g0, Q0, S, A_top, rows, x0, dt, n_steps, rec_every, ctrl_every, ctrl_kind, ctrl_p,
-                   out, summary, status):
+def run_drop_batch(model, x0, dt, n_steps, rec_every, ctrl_every, ctrl_kind, ctrl_p, out, summary, status):
     """Many drops in parallel over cores: run b starts from ``x0[b]`` with law parameters ``ctrl_p[b]``."""
     for b in prange(x0.shape[0]):
-        st, idx = run_drop(M, K, C, G, g0, Q0, S, A_top, rows, x0[b], dt, n_steps, rec_every, ctrl_every, ctrl_kind,
-                           ctrl_p[b], out[b], summary[b])
+        st, idx = run_drop(model, x0[b], dt, n_steps, rec_every, ctrl_every, ctrl_kind, ctrl_p[b], out[b], summary[b])
         status[b, 0] = st
         status[b, 1] = idx

@@ -90,8 +90,7 @@ def test_linear_rig_equals_two_mass_linear_solution(rigs):
     x0 = D.initial_state(drop, D.DropCase(sink))
     n_steps = int(round(duration / dt))
     out = np.zeros((n_steps + 1, len(D.signal_names(drop))))
-    status = drop_kernel.run_drop(drop.M, drop.K, drop.C, drop.G, drop.g0, drop.Q0, drop.S, drop.A_top, drop.rows,
-                                  x0, dt, n_steps, 1, 1, 0, np.zeros(2), out, np.zeros((2, 3)))
+    status = drop_kernel.run_drop(drop.kernel_model(), x0, dt, n_steps, 1, 1, 0, np.zeros(2), out, np.zeros((2, 3)))
     assert status[0] == drop_kernel.OK
     t = np.arange(n_steps + 1) * dt
 
