@@ -120,7 +120,8 @@ def render_module(model: DerivedModel) -> str:
         "",
     ]
     body = [_matrix_function(fn, doc, getattr(model, attr)) for fn, attr, doc in MATRICES]
-    symbolic = ["#: M, C, K as SymPy strings (sympify them), for symbolic comparisons.", "SYMBOLIC = {"]
+    symbolic = ["#: M, C, K as SymPy strings (read them with derive.expressions.parse), for symbolic comparisons.",
+                "SYMBOLIC = {"]
     for key in ("mass", "damping", "stiffness"):
         mat = getattr(model, key)
         symbolic.append(f'    "{key}": (')

@@ -3,7 +3,7 @@
 GENERATED FILE - DO NOT EDIT.  Regenerate with `make derive` (`mrgear derive`).
 Generator:   mrgear derive/codegen.py
 Source:      aircraft10.toml
-Source hash: c7dc61ab7133181ea38da07c21ed7dc1d20d336afc46f4e2d85b376a841479c9
+Source hash: 4d4729803e5c2c1a8d831503d2c21f6db595840be54cd76379f72af62e1d2c53
 SymPy:       1.14.0
 """
 
@@ -12,7 +12,7 @@ from collections.abc import Mapping
 import numpy as np
 
 MODEL_NAME = "aircraft10"
-SOURCE_SHA256 = "c7dc61ab7133181ea38da07c21ed7dc1d20d336afc46f4e2d85b376a841479c9"
+SOURCE_SHA256 = "4d4729803e5c2c1a8d831503d2c21f6db595840be54cd76379f72af62e1d2c53"
 SYMPY_VERSION = "1.14.0"
 COORDINATES = ('xp1', 'xp2', 'xk1', 'xk2', 'x', 'theta', 'beta', 'xt1', 'xt2', 'xt3')
 COORDINATE_LABELS = ('pilot 1', 'pilot 2', 'seat 1', 'seat 2', 'bounce', 'pitch', 'roll', 'front gear', 'rear-left gear', 'rear-right gear')
@@ -356,7 +356,7 @@ def stroke_ground_matrix(p: Mapping[str, float]) -> np.ndarray:
     return out
 
 
-#: M, C, K as SymPy strings (sympify them), for symbolic comparisons.
+#: M, C, K as SymPy strings (read them with derive.expressions.parse), for symbolic comparisons.
 SYMBOLIC = {
     "mass": (
         ('mp1', '0', '0', '0', '0', '0', '0', '0', '0', '0'),

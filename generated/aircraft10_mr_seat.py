@@ -3,7 +3,7 @@
 GENERATED FILE - DO NOT EDIT.  Regenerate with `make derive` (`mrgear derive`).
 Generator:   mrgear derive/codegen.py
 Source:      aircraft10_mr_seat.toml
-Source hash: 0032bf0ab29caa3a870433707617b122547fecc01245d43921542fda5fa856ee
+Source hash: e2f607be6e56b148147faef85b0684fed16b5dce4f738c71365d431084fdffcd
 SymPy:       1.14.0
 """
 
@@ -12,7 +12,7 @@ from collections.abc import Mapping
 import numpy as np
 
 MODEL_NAME = "aircraft10_mr_seat"
-SOURCE_SHA256 = "0032bf0ab29caa3a870433707617b122547fecc01245d43921542fda5fa856ee"
+SOURCE_SHA256 = "e2f607be6e56b148147faef85b0684fed16b5dce4f738c71365d431084fdffcd"
 SYMPY_VERSION = "1.14.0"
 COORDINATES = ('xp1', 'xp2', 'xk1', 'xk2', 'x', 'theta', 'beta', 'xt1', 'xt2', 'xt3')
 COORDINATE_LABELS = ('pilot 1', 'pilot 2', 'seat 1', 'seat 2', 'bounce', 'pitch', 'roll', 'front gear', 'rear-left gear', 'rear-right gear')
@@ -367,7 +367,7 @@ def stroke_ground_matrix(p: Mapping[str, float]) -> np.ndarray:
     return out
 
 
-#: M, C, K as SymPy strings (sympify them), for symbolic comparisons.
+#: M, C, K as SymPy strings (read them with derive.expressions.parse), for symbolic comparisons.
 SYMBOLIC = {
     "mass": (
         ('mp1', '0', '0', '0', '0', '0', '0', '0', '0', '0'),

@@ -3,7 +3,7 @@
 GENERATED FILE - DO NOT EDIT.  Regenerate with `make derive` (`mrgear derive`).
 Generator:   mrgear derive/codegen.py
 Source:      aircraft10_touchdown.toml
-Source hash: 4ef2f517fba8bea23ab6b1e538fcd5ca8522f50a8ed1cde8b4fe947011563544
+Source hash: e187548c6b1659456bcca1dc937f2bdd641c8f5c4a63f1330c9f880e575b04c6
 SymPy:       1.14.0
 """
 
@@ -12,7 +12,7 @@ from collections.abc import Mapping
 import numpy as np
 
 MODEL_NAME = "aircraft10_touchdown"
-SOURCE_SHA256 = "4ef2f517fba8bea23ab6b1e538fcd5ca8522f50a8ed1cde8b4fe947011563544"
+SOURCE_SHA256 = "e187548c6b1659456bcca1dc937f2bdd641c8f5c4a63f1330c9f880e575b04c6"
 SYMPY_VERSION = "1.14.0"
 COORDINATES = ('xp1', 'xp2', 'xk1', 'xk2', 'x', 'theta', 'beta', 'xt1', 'xt2', 'xt3')
 COORDINATE_LABELS = ('pilot 1', 'pilot 2', 'seat 1', 'seat 2', 'bounce', 'pitch', 'roll', 'front gear', 'rear-left gear', 'rear-right gear')
@@ -323,7 +323,7 @@ def stroke_ground_matrix(p: Mapping[str, float]) -> np.ndarray:
     return out
 
 
-#: M, C, K as SymPy strings (sympify them), for symbolic comparisons.
+#: M, C, K as SymPy strings (read them with derive.expressions.parse), for symbolic comparisons.
 SYMBOLIC = {
     "mass": (
         ('mp1', '0', '0', '0', '0', '0', '0', '0', '0', '0'),

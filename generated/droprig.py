@@ -3,7 +3,7 @@
 GENERATED FILE - DO NOT EDIT.  Regenerate with `make derive` (`mrgear derive`).
 Generator:   mrgear derive/codegen.py
 Source:      droprig.toml
-Source hash: 3bfcb5f19e47d766b39eaab53b84d9b561439ac760447a515bd3aeef44c0cf81
+Source hash: e958fd1d3a8a5c88fecf6dc396cd62d74f5fda25153119c790ea61b46b113c37
 SymPy:       1.14.0
 """
 
@@ -12,7 +12,7 @@ from collections.abc import Mapping
 import numpy as np
 
 MODEL_NAME = "droprig"
-SOURCE_SHA256 = "3bfcb5f19e47d766b39eaab53b84d9b561439ac760447a515bd3aeef44c0cf81"
+SOURCE_SHA256 = "e958fd1d3a8a5c88fecf6dc396cd62d74f5fda25153119c790ea61b46b113c37"
 SYMPY_VERSION = "1.14.0"
 COORDINATES = ('z1', 'z2')
 COORDINATE_LABELS = ('cage', 'wheel')
@@ -131,7 +131,7 @@ def stroke_ground_matrix(p: Mapping[str, float]) -> np.ndarray:
     return out
 
 
-#: M, C, K as SymPy strings (sympify them), for symbolic comparisons.
+#: M, C, K as SymPy strings (read them with derive.expressions.parse), for symbolic comparisons.
 SYMBOLIC = {
     "mass": (
         ('m1', '0'),

@@ -3,7 +3,7 @@
 GENERATED FILE - DO NOT EDIT.  Regenerate with `make derive` (`mrgear derive`).
 Generator:   mrgear derive/codegen.py
 Source:      droprig_mr.toml
-Source hash: 3e39ca6693372636865ea45d83e7298dbad641bbb9147699f37e248e5dd44ba2
+Source hash: a6758ab1cfca1c4fefbfae3c409c7161ce808e88a71326769bdbf131b784de45
 SymPy:       1.14.0
 """
 
@@ -12,7 +12,7 @@ from collections.abc import Mapping
 import numpy as np
 
 MODEL_NAME = "droprig_mr"
-SOURCE_SHA256 = "3e39ca6693372636865ea45d83e7298dbad641bbb9147699f37e248e5dd44ba2"
+SOURCE_SHA256 = "a6758ab1cfca1c4fefbfae3c409c7161ce808e88a71326769bdbf131b784de45"
 SYMPY_VERSION = "1.14.0"
 COORDINATES = ('z1', 'z2')
 COORDINATE_LABELS = ('cage', 'wheel')
@@ -131,7 +131,7 @@ def stroke_ground_matrix(p: Mapping[str, float]) -> np.ndarray:
     return out
 
 
-#: M, C, K as SymPy strings (sympify them), for symbolic comparisons.
+#: M, C, K as SymPy strings (read them with derive.expressions.parse), for symbolic comparisons.
 SYMBOLIC = {
     "mass": (
         ('m1', '0'),

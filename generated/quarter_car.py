@@ -3,7 +3,7 @@
 GENERATED FILE - DO NOT EDIT.  Regenerate with `make derive` (`mrgear derive`).
 Generator:   mrgear derive/codegen.py
 Source:      quarter_car.toml
-Source hash: 3837720009a79cd6aab448c1d4749acb603c5fe0e874b28ddbcd85b347da072e
+Source hash: 290a29a67edce2591857cf7b3ac416202f0df35b08f942f6eb8a2d5a876e0a41
 SymPy:       1.14.0
 """
 
@@ -12,7 +12,7 @@ from collections.abc import Mapping
 import numpy as np
 
 MODEL_NAME = "quarter_car"
-SOURCE_SHA256 = "3837720009a79cd6aab448c1d4749acb603c5fe0e874b28ddbcd85b347da072e"
+SOURCE_SHA256 = "290a29a67edce2591857cf7b3ac416202f0df35b08f942f6eb8a2d5a876e0a41"
 SYMPY_VERSION = "1.14.0"
 COORDINATES = ('zs', 'zu')
 COORDINATE_LABELS = ('body', 'wheel')
@@ -139,7 +139,7 @@ def stroke_ground_matrix(p: Mapping[str, float]) -> np.ndarray:
     return out
 
 
-#: M, C, K as SymPy strings (sympify them), for symbolic comparisons.
+#: M, C, K as SymPy strings (read them with derive.expressions.parse), for symbolic comparisons.
 SYMBOLIC = {
     "mass": (
         ('ms', '0'),
