@@ -264,18 +264,48 @@ def run(out: Path, params: ModelParameters, controllers, speeds, classes, seeds:
                   f"{c}_wk_rms_min", f"{c}_wk_rms_max", f"{c}_vdv_mean", f"{reference_acc}_rms_mean"]
         write_csv(tmp / "summary.csv", header, summary)
         plot(summary, model.roles.label(c), tmp / "comfort_vs_speed.png")
+        ramp = plot_runway_start(scenario_for(cases[-1], model, duration), model, tmp / "runway_start.png")
         (tmp / "sweep.md").write_text(
             "# Ride comfort over runway roughness and taxi speed\n\n"
             f"{len(rows)} runs of {duration:g} s: controllers {', '.join(controllers)}; speeds {', '.join(f'{v:g}' for v in speeds)} m/s; "
             f"ISO 8608 classes {', '.join(classes)}; {seeds} realisations each. The vertical acceleration of "
             f"`{c}` ({model.roles.label(c)}) weighted by ISO 2631-1 Wk (RMS in m/s^2, VDV in m/s^1.75).\n\n"
             "![comfort](comfort_vs_speed.png)\n\n"
+            f"The roughness fades in over the first {ramp:g} s (raised cosine, `ramp_in` of the scenario) so that "
+            "a run starting at rest meets no step in the ground; the ground velocity includes the ramp's rate "
+            f"(the last case's runway, {cases[-1].runway_class} at {cases[-1].speed:g} m/s):\n\n"
+            "![runway start](runway_start.png)\n\n"
             + markdown_table(["controller", "class", "speed [m/s]", "variation", "runs", "Wk RMS mean", "min", "max",
                               "VDV mean", f"{reference_acc} RMS"],
                              [(a, b, f"{c:g}", d or "-", e, f"{f:.3f}", f"{g:.3f}", f"{h:.3f}", f"{i:.3f}", f"{j:.3f}")
                               for a, b, c, d, e, f, g, h, i, j in summary]))
     ledger.unlink(missing_ok=True)
     return rows
+
+
+def plot_runway_start(scenario: Scenario, model, path: Path) -> float:
+    """The ground under every tire over the first seconds, the ramp-in shaded; figure and CSV. Returns ramp_in (s)."""
+    runway = scenario.runway
+    ramp = float(getattr(runway, "ramp_in", 0.0))
+    t = np.linspace(0.0, min(scenario.duration, max(3.0 * ramp, 2.0)), 2001)
+    height, velocity = runway.displacement(t), runway.velocity(t)
+    fig, (ax_h, ax_v) = plt.subplots(2, 1, figsize=(9, 5.5), sharex=True)
+    for i, name in enumerate(model.inputs):
+        ax_h.plot(t, height[:, i] * 1e3, label=model.input_labels[i])
+        ax_v.plot(t, velocity[:, i], label=model.input_labels[i])
+    for ax in (ax_h, ax_v):
+        if ramp > 0:
+            ax.axvspan(0.0, ramp, color="0.9", label="ramp-in")
+        ax.grid(alpha=0.3)
+    ax_h.set_ylabel("ground height [mm]")
+    ax_v.set_ylabel("ground velocity [m/s]")
+    ax_v.set_xlabel("time [s]")
+    ax_h.legend(fontsize=8, ncol=2)
+    fig.suptitle(f"runway under each tire at the start of a run ({scenario.name})")
+    save(fig, path)
+    write_csv(path.with_suffix(".csv"), ["t_s"] + [f"ground_{n}_m" for n in model.inputs]
+              + [f"ground_vel_{n}_m_s" for n in model.inputs], np.column_stack([t, height, velocity]))
+    return ramp
 
 
 def run_default(out: Path, params: ModelParameters, quick: bool = False) -> list[dict]:
