@@ -124,6 +124,10 @@ class DropSetup:
     def nf(self) -> int:
         return len(self.forces)
 
+    @property
+    def force_kinds(self) -> tuple[str, ...]:
+        return self.kinds
+
     def kernel_model(self) -> tuple:
         """The arrays the drop kernel takes, in its order (sim.drop_kernel.run_drop)."""
         return (self.M, self.K, self.C, self.G, self.g0, self.Q0, self.S, self.A_top, self.rows)
@@ -238,7 +242,7 @@ def law(name: str, drop: DropSetup, gains=None) -> DropLaw:
     """
     nf = drop.nf
     mr = [i for i in range(nf) if drop.rows[i, KIND] in (MR_STRUT, MR_DAMPER)]
-    names = controlled_forces_of(drop)
+    names = controlled_forces(drop)
     table = gains.get(name) if gains is not None else None
     if name == "passive":
         return DropLaw(name, CONSTANT, np.zeros(nf))
@@ -268,11 +272,6 @@ def law(name: str, drop: DropSetup, gains=None) -> DropLaw:
             fraction, gain = table.law_wide.get("stroke_fraction", fraction), table.law_wide.get("gain", gain)
         return DropLaw(name, FORCE_TRACKING, np.concatenate([vmax, mass, [fraction, gain]]))
     raise DropError(f"unknown touchdown law '{name}': passive, constant:V, skyhook, force-tracking")
-
-
-def controlled_forces_of(drop: DropSetup) -> tuple[str, ...]:
-    """Names of the MR elements (the ones a law drives)."""
-    return tuple(f for f, k in zip(drop.forces, drop.kinds) if k in ("mr_damper", "mr_strut"))
 
 
 def signal_names(drop: DropSetup) -> list[tuple[str, str]]:

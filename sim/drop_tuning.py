@@ -20,9 +20,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .drop import DropCase, DropLaw, DropSetup, controlled_forces_of, law, run_drops
 from .controllers.kinds import FORCE_TRACKING
-from .gains import LawGains
+from .drop import DropCase, DropLaw, DropSetup, law, run_drops
+from .gains import LawGains, controlled_forces
 from .pso import PSOResult, PSOSettings, minimize
 
 LOWER = np.array([0.3, 0.5, 0.01])
@@ -82,7 +82,7 @@ def tune_force_tracking(drop: DropSetup, sinks: list[float], settings: PSOSettin
     best = _law(drop, result.best_x, vmax)
     nf = drop.nf
     per_force = {f: {"mass": float(best.params[nf + i]), "vmax": float(best.params[i])}
-                 for i, f in enumerate(drop.forces) if f in controlled_forces_of(drop)}
+                 for i, f in enumerate(drop.forces) if f in controlled_forces(drop)}
     gains = LawGains("force-tracking", per_force,
                      {"stroke_fraction": float(result.best_x[1]), "gain": float(result.best_x[2])})
     return TouchdownTuning(gains, result, float(result.best_f))
