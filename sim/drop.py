@@ -23,7 +23,7 @@ Initial state (:func:`initial_state`), from the model description alone:
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -35,6 +35,7 @@ from .gains import controlled_forces
 from .model import load_generated
 from .mr_damper import VOLTAGE_MAX
 from .parameters import ModelParameters
+from .records import SignalTable, coordinate_signals, require_memory
 
 #: s: RK4 with the end stops (5e7 N/m on 120 kg: 645 rad/s) resolved 30 times per period.
 DEFAULT_DT = 5e-5
@@ -276,10 +277,7 @@ def law(name: str, drop: DropSetup, gains=None) -> DropLaw:
 
 def signal_names(drop: DropSetup) -> list[tuple[str, str]]:
     """(name, unit) of every recorded signal, in the drop kernel's layout."""
-    c, u = drop.coordinates, drop.units
-    out = [(q, unit) for q, unit in zip(c, u)]
-    out += [(f"{q}_vel", f"{unit}/s") for q, unit in zip(c, u)]
-    out += [(f"{q}_acc", f"{unit}/s^2") for q, unit in zip(c, u)]
+    out = coordinate_signals(drop.coordinates, drop.units)
     for prefix, unit in (("compression", "m"), ("compression_rate", "m/s"), ("force", "N"), ("voltage_cmd", "V"),
                          ("voltage", "V")):
         out += [(f"{prefix}_{f}", unit) for f in drop.forces]
@@ -288,8 +286,8 @@ def signal_names(drop: DropSetup) -> list[tuple[str, str]]:
 
 
 @dataclass
-class DropResult:
-    """One drop: every signal at the record rate, and the kernel's per-element summary."""
+class DropResult(SignalTable):
+    """One drop: every signal at the record rate (``result[name]``), and the kernel's per-element summary."""
 
     drop: DropSetup
     case: DropCase
@@ -299,13 +297,6 @@ class DropResult:
     names: list[str]
     units: list[str]
     element_summary: np.ndarray   # (nf, 3): drop_kernel.SUMMARY_COLUMNS
-    meta: dict = field(default_factory=dict)
-
-    def __getitem__(self, name: str) -> np.ndarray:
-        try:
-            return self.data[:, self.names.index(name)]
-        except ValueError:
-            raise KeyError(f"no signal '{name}'; signals: {', '.join(self.names)}") from None
 
     def energy_balance(self) -> np.ndarray:
         """Energy in minus energy accounted for, J, over time (0 for an exact integration)."""
@@ -375,7 +366,8 @@ def run_drops(drop: DropSetup, cases: list[DropCase], laws: list[DropLaw], durat
     n_steps = int(round(duration / dt))
     rec_every = max(1, int(round(1.0 / (record_rate * dt))))
     ctrl_every = max(1, int(round(1.0 / (control_rate * dt))))
-    _check_memory(len(cases) * len(laws) * (n_steps // rec_every + 1) * len(signal_names(drop)) * 8.0)
+    require_memory(len(cases) * len(laws) * (n_steps // rec_every + 1) * len(signal_names(drop)) * 8.0,
+                   "recording these drops", "shorten --duration or run fewer cases")
     results: dict[tuple[int, int], DropResult] = {}
     setups = {c.lift: (drop if c.lift is None else setup(drop.params, c.lift)) for c in cases}
     names = signal_names(drop)
@@ -419,18 +411,6 @@ def _check_step(drop: DropSetup, dt: float) -> None:
     if omega * dt > MAX_OMEGA_DT:
         raise DropError(f"dt = {dt:g} s is too long for the end stops and tires of '{drop.name}' (stiffest mode "
                         f"{omega:.4g} rad/s): use --dt {MAX_OMEGA_DT / omega:.2g} or less")
-
-
-def _check_memory(n_bytes: float) -> None:
-    import os
-
-    try:
-        total = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
-    except (ValueError, OSError, AttributeError):
-        return
-    if n_bytes > 0.5 * total:
-        raise DropError(f"the drops need {n_bytes / 2 ** 30:.1f} GiB of memory for their records, more than half of "
-                        f"this machine's {total / 2 ** 30:.1f} GiB: shorten --duration or run fewer cases")
 
 
 def _diverged(drop: DropSetup, status, dt: float, case: DropCase, law_name: str) -> str:

@@ -10,7 +10,6 @@ over the cores, and returns their metrics.  Results are sampled at
 from __future__ import annotations
 
 import json
-import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Sequence
@@ -24,6 +23,7 @@ from .controllers.kinds import param_length
 from .errors import MrgearError
 from .model import NumericModel
 from .parameters import ModelParameters
+from .records import SignalTable, coordinate_signals, require_memory
 from .road import Scenario
 
 # s.  The step is set by the mechanics: the Bouc-Wen z equation (down to -8000 1/s)
@@ -39,10 +39,7 @@ class SimulationDiverged(MrgearError, FloatingPointError):
 
 def signal_names(model: NumericModel) -> list[tuple[str, str]]:
     """(name, unit) of every recorded signal, in the kernel's layout."""
-    c, u = model.coordinates, model.coordinate_units
-    out = [(q, unit) for q, unit in zip(c, u)]
-    out += [(f"{q}_vel", f"{unit}/s") for q, unit in zip(c, u)]
-    out += [(f"{q}_acc", f"{unit}/s^2") for q, unit in zip(c, u)]
+    out = coordinate_signals(model.coordinates, model.coordinate_units)
     for prefix, unit in (("stroke", "m"), ("stroke_rate", "m/s"), ("force", "N"), ("voltage_cmd", "V"),
                          ("voltage", "V"), ("top", "m"), ("top_vel", "m/s"), ("force_desired", "N")):
         out += [(f"{prefix}_{f}", unit) for f in model.forces]
@@ -60,8 +57,8 @@ def state_names(model: NumericModel) -> list[str]:
 
 
 @dataclass
-class SimulationResult:
-    """One run: time and every signal, sampled at the record rate, SI units."""
+class SimulationResult(SignalTable):
+    """One run: time and every signal, sampled at the record rate, SI units (``result[name]``: one signal)."""
 
     t: np.ndarray
     data: np.ndarray                 # (samples, signals)
@@ -70,12 +67,6 @@ class SimulationResult:
     controller: str = ""
     scenario: str = ""
     meta: dict = field(default_factory=dict)
-
-    def __getitem__(self, name: str) -> np.ndarray:
-        try:
-            return self.data[:, self.names.index(name)]
-        except ValueError:
-            raise KeyError(f"no signal '{name}'; signals: {', '.join(self.names)}") from None
 
     def metrics(self) -> dict[str, dict[str, float]]:
         """RMS and peak |value| of every signal over the whole window (SPEC §4)."""
@@ -136,8 +127,6 @@ def kernel_model(param_sets: Sequence[ModelParameters]) -> tuple[NumericModel, K
 
 #: steps per cycle of the fastest ground input below which a run is refused (aliasing, RK4 accuracy)
 MIN_STEPS_PER_CYCLE = 8  # the ground is sampled at every half step, so 16 samples per cycle
-#: fraction of the machine's memory a run may plan to use
-MEMORY_FRACTION = 0.5
 
 
 def _check_resolved(scenarios, dt: float) -> None:
@@ -151,13 +140,7 @@ def _check_resolved(scenarios, dt: float) -> None:
 def _check_memory(what: str, runways: int, n_steps: int, ng: int, recorded_values: float) -> None:
     """Refuse a run whose runway grids (``runways`` of them) and recorded values would not fit in memory."""
     n_bytes = 8.0 * (runways * (2 * n_steps + 1) * 2 * ng + recorded_values)
-    try:
-        total = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
-    except (ValueError, OSError, AttributeError):
-        return
-    if n_bytes > MEMORY_FRACTION * total:
-        raise MrgearError(f"{what} needs {n_bytes / 2 ** 30:.1f} GiB of memory, more than half of this machine's "
-                          f"{total / 2 ** 30:.1f} GiB: shorten the scenario's duration or use fewer runs")
+    require_memory(n_bytes, what, "shorten the scenario's duration or use fewer runs")
 
 
 def _steps(duration: float, dt: float, record_rate: float) -> tuple[int, int]:
