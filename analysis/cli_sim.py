@@ -11,6 +11,8 @@ from mrgear.sim.errors import MrgearError
 
 RESULTS = Path("results")
 DEFAULT_MODEL = "aircraft10"
+#: the commands that take drop models (touchdown force elements, gravity); every other refuses them
+DROP_COMMANDS = ("droptest", "touchdown", "fmu")
 
 
 def parse_floats(text: str) -> list[float]:
@@ -111,14 +113,15 @@ def resolve_model(text: str) -> str:
 
 def load_model_params(args):
     from mrgear.sim.atomic import note_run
+    from mrgear.sim.model import is_drop_model, load_generated
     from mrgear.sim.parameters import load_parameters
 
     params = load_parameters(args.params, resolve_model(args.model))
-    drop_command = getattr(args, "command", None) in ("droptest", "touchdown", "fmu")
-    model = params.numeric()
-    if model.is_touchdown and not drop_command and getattr(args, "command", None) is not None:
-        raise MrgearError(f"model '{params.model}' is a drop model (touchdown force elements {list(model.force_kinds)}"
-                          " and gravity): use `mrgear droptest` or `mrgear touchdown`")
+    command = getattr(args, "command", None)
+    if command is not None and command not in DROP_COMMANDS and is_drop_model(params.model):
+        kinds = list(load_generated(params.model).FORCE_KINDS)
+        raise MrgearError(f"model '{params.model}' is a drop model (touchdown force elements {kinds} and gravity): "
+                          "use `mrgear droptest` or `mrgear touchdown`")
     note_run(**params.provenance())
     return params
 
@@ -248,20 +251,10 @@ def register(sub) -> None:
     cli_control.register(sub)
 
 
-def _drop_gains(args, params):
-    from mrgear.sim.gains import load_gains as read
+def _drop_laws(args, model) -> list[str]:
+    from mrgear.sim.drop import default_laws
 
-    return read(args.gains, params.numeric())
-
-
-def _drop_laws(args, params) -> list[str]:
-    if args.controllers:
-        return args.controllers
-    from mrgear.sim.gains import controlled_forces
-
-    if not controlled_forces(params.numeric()):
-        return ["passive"]
-    return ["passive", "constant:5", "skyhook", "force-tracking"]
+    return args.controllers or default_laws(model)
 
 
 def cmd_fmu(args) -> None:
@@ -278,8 +271,9 @@ def cmd_droptest(args) -> None:
     from . import droptest
 
     params = load_model_params(args)
+    model = params.numeric()
     tune = {"particles": args.particles, "iterations": args.iterations, "seed": args.seed} if args.tune else None
-    rows = droptest.run_droptest(params, args.out, args.sink, _drop_laws(args, params), _drop_gains(args, params),
+    rows = droptest.run_droptest(params, args.out, args.sink, _drop_laws(args, model), load_gains(args, model),
                                  lift=args.lift, duration=args.duration, dt=args.dt, tune=tune,
                                  clearance=args.clearance)
     for row in rows:
@@ -294,8 +288,9 @@ def cmd_touchdown(args) -> None:
 
     params = load_model_params(args)
     tune = {"particles": args.particles, "iterations": args.iterations, "seed": args.seed} if args.tune else None
-    rows = droptest.run_touchdown(params, args.out, args.sink, args.nose_up, args.roll, _drop_laws(args, params),
-                                  _drop_gains(args, params), lift=args.lift, duration=args.duration,
+    model = params.numeric()
+    rows = droptest.run_touchdown(params, args.out, args.sink, args.nose_up, args.roll, _drop_laws(args, model),
+                                  load_gains(args, model), lift=args.lift, duration=args.duration,
                                   clearance=args.clearance, tune=tune)
     for row in rows:
         print(f"{row['controller']:>16s}: load factor {row['load_factor']:.2f}, energy balance "

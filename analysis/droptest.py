@@ -169,7 +169,7 @@ def run_touchdown(params, out: Path, sink: float, nose_up_deg: float, roll_deg: 
         for i, f in enumerate(drop.forces):
             row[f"{f}_force_max_N"] = float(np.max(r[f"force_{f}"]))
             row[f"{f}_compression_max_m"] = float(np.max(r[f"compression_{f}"]))
-            gears.append((r.law, f, drop.kinds[i], row[f"{f}_force_max_N"], row[f"{f}_compression_max_m"],
+            gears.append((r.law, f, drop.force_kinds[i], row[f"{f}_force_max_N"], row[f"{f}_compression_max_m"],
                           bool(i in drop.struts and row[f"{f}_compression_max_m"] > drop.rows[i, C_MAX])))
         for c in angles:
             row[f"{c}_min_deg"] = float(np.degrees(np.min(r[c])))

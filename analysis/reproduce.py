@@ -33,15 +33,23 @@ def _fmu(out: Path, params, scenario) -> None:
     fmu_check.report(result, theirs, out, path.name, 1.0, model.roles.body + model.roles.with_role("occupant")[:1])
 
 
+def _touchdown(out: Path, droptest, load_parameters, load_gains) -> None:
+    """The jet at 3.05 m/s, 6 deg nose up, with every touchdown law."""
+    from mrgear.sim.drop import default_laws
+
+    params = load_parameters(None, TOUCHDOWN_MODEL)
+    model = params.numeric()
+    droptest.run_touchdown(params, out, 3.05, 6.0, 0.0, default_laws(model), load_gains(None, model))
+
+
 def _drops(out: Path, droptest, load_parameters, load_gains) -> None:
     """CS/FAR 25.473 (3.05 m/s) and 25.723 (3.66 m/s) drops of the MR and the oleo rig."""
-    from mrgear.sim.gains import controlled_forces
+    from mrgear.sim.drop import default_laws
 
-    for sub, model in DROP_MODELS.items():
-        params = load_parameters(None, model)
-        has_mr = bool(controlled_forces(params.numeric()))
-        laws = ["passive", "constant:5", "skyhook", "force-tracking"] if has_mr else ["passive"]
-        droptest.run_droptest(params, out / sub, [3.05, 3.66], laws, load_gains(None, params.numeric()))
+    for sub, name in DROP_MODELS.items():
+        params = load_parameters(None, name)
+        model = params.numeric()
+        droptest.run_droptest(params, out / sub, [3.05, 3.66], default_laws(model), load_gains(None, model))
 
 
 def run(out: Path, quick: bool = False) -> None:
@@ -74,10 +82,7 @@ def run(out: Path, quick: bool = False) -> None:
         ("freq", lambda: freq_report.run(params, out / "freq", sine_points=12 if quick else 28)),
         ("sweep", lambda: sweep.run_default(out / "sweep", params, quick=quick)),
         ("droptest", lambda: _drops(out, droptest, load_parameters, load_gains)),
-        ("touchdown", lambda: droptest.run_touchdown(
-            load_parameters(None, TOUCHDOWN_MODEL), out / "touchdown", 3.05, 6.0, 0.0,
-            ["passive", "constant:5", "skyhook", "force-tracking"],
-            load_gains(None, load_parameters(None, TOUCHDOWN_MODEL).numeric()))),
+        ("touchdown", lambda: _touchdown(out / "touchdown", droptest, load_parameters, load_gains)),
         ("fmu", lambda: _fmu(out / "fmu", params, scenario)),
         ("bench", lambda: bench.run(params, out / "bench", repeats=10, skip_reference=quick, tune=not quick)),
     ]

@@ -30,7 +30,7 @@ import numpy as np
 from . import drop_kernel
 from .controllers.kinds import CONSTANT, FORCE_TRACKING, SKYHOOK_ON_OFF
 from .errors import MrgearError
-from .force_elements import AREA, C_MAX, K_STOP, KIND, MR_DAMPER, MR_STRUT, OLEO, P0, TIRE
+from .force_elements import AREA, C_MAX, K_STOP, KIND, MR_STRUT, OLEO, P0, TIRE
 from .gains import controlled_forces
 from .model import load_generated
 from .mr_damper import VOLTAGE_MAX
@@ -100,8 +100,7 @@ class DropSetup:
     roles: tuple[str, ...]
     forces: tuple[str, ...]
     labels: tuple[str, ...]
-    gears: tuple[str, ...]
-    kinds: tuple[str, ...]
+    force_kinds: tuple[str, ...]
     M: np.ndarray
     K: np.ndarray
     C: np.ndarray
@@ -115,7 +114,6 @@ class DropSetup:
     g: float               # m/s^2
     weight: float          # N, of everything gravity acts on
     gravity_on: tuple[str, ...]
-    lift_parameter: str | None
 
     @property
     def n(self) -> int:
@@ -124,10 +122,6 @@ class DropSetup:
     @property
     def nf(self) -> int:
         return len(self.forces)
-
-    @property
-    def force_kinds(self) -> tuple[str, ...]:
-        return self.kinds
 
     def kernel_model(self) -> tuple:
         """The arrays the drop kernel takes, in its order (sim.drop_kernel.run_drop)."""
@@ -149,8 +143,7 @@ def setup(params: ModelParameters, lift: float | None = None) -> DropSetup:
     """The kernel's view of ``params``' model, with the lift factor ``lift`` if given."""
     mod = load_generated(params.model)
     gravity = getattr(mod, "GRAVITY", None)
-    kinds = getattr(mod, "FORCE_KINDS", ())
-    if gravity is None or not any(k in ("tire",) for k in kinds):
+    if gravity is None or "tire" not in getattr(mod, "FORCE_KINDS", ()):
         raise DropError(f"model '{params.model}' is not a drop model: it needs a [gravity] table and at least one "
                         "force element of kind = \"tire\" (see derive/models/droprig.toml)")
     if lift is not None:
@@ -167,9 +160,9 @@ def setup(params: ModelParameters, lift: float | None = None) -> DropSetup:
     g = params.values[gravity["acceleration"]]
     weight = g * sum(mass[model.index(c)] for c in on)
     return DropSetup(params, model.name, model.coordinates, model.coordinate_units, model.coordinate_roles,
-                     model.forces, model.force_labels, model.force_gears, model.force_kinds,
+                     model.forces, model.force_labels, model.force_kinds,
                      model.M, model.K, model.C, G, Minv @ model.Q0, model.Q0, model.B_F, model.S, model.A_top,
-                     params.element_rows(), float(g), float(weight), on, gravity["lift_factor"])
+                     params.element_rows(), float(g), float(weight), on)
 
 
 def nose_up_pitch(drop: DropSetup, degrees: float) -> float:
@@ -234,6 +227,15 @@ def initial_state(drop: DropSetup, case: DropCase) -> np.ndarray:
     return x
 
 
+#: The touchdown laws a drop runs when none are named: 0 V, full voltage and every semi-active law.
+LAWS = ("passive", "constant:5", "skyhook", "force-tracking")
+
+
+def default_laws(model) -> list[str]:
+    """The laws to run on ``model`` (a NumericModel or DropSetup): LAWS with MR elements, else passive alone."""
+    return list(LAWS) if controlled_forces(model) else ["passive"]
+
+
 def law(name: str, drop: DropSetup, gains=None) -> DropLaw:
     """A touchdown law by name: ``passive`` (0 V), ``constant:V``, ``skyhook`` or ``force-tracking``.
 
@@ -242,8 +244,8 @@ def law(name: str, drop: DropSetup, gains=None) -> DropLaw:
     weight share of each MR element, 0.9 of the stroke, 1 V/kN).
     """
     nf = drop.nf
-    mr = [i for i in range(nf) if drop.rows[i, KIND] in (MR_STRUT, MR_DAMPER)]
     names = controlled_forces(drop)
+    mr = [drop.forces.index(f) for f in names]
     table = gains.get(name) if gains is not None else None
     if name == "passive":
         return DropLaw(name, CONSTANT, np.zeros(nf))

@@ -30,6 +30,13 @@ def load_generated(name: str) -> ModuleType:
     return module
 
 
+def is_drop_model(name: str) -> bool:
+    """Whether model ``name`` has touchdown force elements (tires, struts) or gravity: a model for drops,
+    read from its generated module alone (no matrices evaluated)."""
+    module = load_generated(name)
+    return module.GRAVITY is not None or any(k != "mr_damper" for k in module.FORCE_KINDS)
+
+
 @dataclass(frozen=True)
 class Roles:
     """What the analysis needs to know about a model's coordinates: which signals to show and rate.
@@ -123,11 +130,6 @@ class NumericModel:
 
     def index(self, coordinate: str) -> int:
         return self.coordinates.index(coordinate)
-
-    @property
-    def is_touchdown(self) -> bool:
-        """Whether the model has touchdown force elements (tires, struts) or gravity: a drop model."""
-        return any(k != "mr_damper" for k in self.force_kinds) or bool(np.any(self.Q0))
 
     @property
     def roles(self) -> Roles:
