@@ -34,7 +34,6 @@ from xml.etree import ElementTree as ET
 import sympy as sp
 
 from mrgear.sim.errors import MrgearError
-from mrgear.sim.force_elements import ROW_LENGTH
 
 RUNTIME = Path(__file__).resolve().parent.parent / "sim" / "c" / "mrgear_fmi2.c"
 MR_KINDS = ("mr_damper", "mr_strut")
@@ -93,34 +92,44 @@ def _element_parameters(params, desc) -> list[tuple[str, float, str, str]]:
 
 
 def _rows_function(desc, vr: dict[str, int]) -> str:
-    """C of ``model_rows``: each force element's parameter row (sim.force_elements.element_row) from r[]."""
-    from mrgear.sim.force_elements import (AREA, C_H, C_MAX, K_STOP, KIND, KIND_CODES, LINEAR, N_POLY, P0, SCALE, T_C,
-                                           T_K, V0, VALVE)
+    """C of ``model_rows``: each force element's parameter row from r[], as sim.force_elements.element_row."""
+    from mrgear.sim.force_elements import C_H, KIND, KIND_CODES, LINEAR, ROW_COLUMNS, SCALE, VALVE
     from mrgear.sim.parameters import MRDamperParams
 
     valve_keys = [f.name for f in fields(MRDamperParams)]
-    lines = ["static void model_rows(const double *r, double rows[][24]) {", "    int i, j;",
-             f"    for (i = 0; i < {max(len(desc.forces), 1)}; i++) for (j = 0; j < {ROW_LENGTH}; j++) rows[i][j] = 0.0;"]
+    lines = ["static void model_rows(const double *r, double rows[][ROW]) {", "    int i, j;",
+             f"    for (i = 0; i < {max(len(desc.forces), 1)}; i++) for (j = 0; j < ROW; j++) rows[i][j] = 0.0;"]
     for i, f in enumerate(desc.forces):
         e = lambda key: f"r[{vr[f'element_{f.name}_{key}']}]"
         lines.append(f"    rows[{i}][{KIND}] = {KIND_CODES[f.kind]};  /* {f.name}: {f.kind} */")
+        lines += [f"    rows[{i}][{column}] = {e(key)};" for column, key in ROW_COLUMNS[f.kind]]
         if f.kind == "mr_damper":
             lines += [f"    rows[{i}][{VALVE + k}] = r[{vr['mr_damper_' + key]}];" for k, key in enumerate(valve_keys)]
             lines.append(f"    rows[{i}][{SCALE}] = r[{vr['gear_force_scaling_' + f.name]}];")
-        elif f.kind == "tire":
-            lines += [f"    rows[{i}][{T_K}] = {e('stiffness')};", f"    rows[{i}][{T_C}] = {e('damping')};"]
-        else:
-            for col, key in ((AREA, "piston_area"), (P0, "gas_pressure"), (V0, "gas_volume"),
-                             (N_POLY, "polytropic_index"), (C_MAX, "stroke_max"), (K_STOP, "stop_stiffness"),
-                             (LINEAR, "linear_gas")):
-                lines.append(f"    rows[{i}][{col}] = {e(key)};")
-            if f.kind == "oleo":
-                lines.append(f"    rows[{i}][{C_H}] = {e('oil_density')} * pow({e('piston_area')}, 3) / (2.0 * "
-                             f"pow({e('discharge_coefficient')}, 2) * pow({e('orifice_area')}, 2));")
-            else:
-                lines += [f"    rows[{i}][{VALVE + k}] = {e('valve_' + key)};" for k, key in enumerate(valve_keys)]
+        elif f.kind in ("oleo", "mr_strut"):
+            lines.append(f"    rows[{i}][{LINEAR}] = {e('linear_gas')};")
+        if f.kind == "oleo":
+            lines.append(f"    rows[{i}][{C_H}] = {e('oil_density')} * pow({e('piston_area')}, 3) / (2.0 * "
+                         f"pow({e('discharge_coefficient')}, 2) * pow({e('orifice_area')}, 2));")
+        elif f.kind == "mr_strut":
+            lines += [f"    rows[{i}][{VALVE + k}] = {e('valve_' + key)};" for k, key in enumerate(valve_keys)]
     lines.append("}")
     return "\n".join(lines) + "\n"
+
+
+def _layout_defines() -> list[str]:
+    """The element row layout and the Bouc-Wen parameter order, from the Python code, for the C runtime."""
+    from mrgear.sim import force_elements as fe
+    from mrgear.sim import mr_damper as bw
+
+    rows = {"KIND_MR_DAMPER": fe.MR_DAMPER, "KIND_TIRE": fe.TIRE, "KIND_OLEO": fe.OLEO, "KIND_MR_STRUT": fe.MR_STRUT,
+            "R_KIND": fe.KIND, "R_TK": fe.T_K, "R_TC": fe.T_C, "R_AREA": fe.AREA, "R_P0": fe.P0, "R_V0": fe.V0,
+            "R_NPOLY": fe.N_POLY, "R_CMAX": fe.C_MAX, "R_KSTOP": fe.K_STOP, "R_CH": fe.C_H, "R_LINEAR": fe.LINEAR,
+            "R_VALVE": fe.VALVE, "R_SCALE": fe.SCALE, "ROW": fe.ROW_LENGTH}
+    valve = {"BW_K1": bw.K1, "BW_K0": bw.K0, "BW_C0A": bw.C0A, "BW_C0B": bw.C0B, "BW_C1A": bw.C1A, "BW_C1B": bw.C1B,
+             "BW_A": bw.A_, "BW_ALPHA_A": bw.ALPHA_A, "BW_ALPHA_B": bw.ALPHA_B, "BW_GAMMA": bw.GAMMA,
+             "BW_BETA": bw.BETA, "BW_ETA": bw.ETA, "BW_N": bw.N_, "BW_X0": bw.X0}
+    return [f"#define {name} {value}" for name, value in (rows | valve).items()]
 
 
 def variables(params, desc) -> tuple[list[Variable], dict[str, int]]:
@@ -186,7 +195,7 @@ def model_header(model, params, desc, guid: str) -> str:
              f"#define N_COORD {len(desc.coordinates)}", f"#define N_FORCE {len(desc.forces)}",
              f"#define N_INPUT {len(desc.inputs)}", f"#define N_MR {k}", f"#define COSIM_STEP {COSIM_STEP!r}",
              f'#define MODEL_GUID "{guid}"']
-    lines += [f"#define {key} {value}" for key, value in layout.items()]
+    lines += [f"#define {key} {value}" for key, value in layout.items()] + _layout_defines()
     lines += [f"static const double START_VALUES[N_REAL] = {{{starts}}};",
               f"static const double NOMINALS[{len(desc.coordinates) * 2 + 3 * k}] = {{{nominals}}};",
               f"static const int MR_INDEX[{max(len(desc.forces), 1)}] = {{{', '.join(map(str, mr_index)) or '0'}}};", ""]

@@ -198,16 +198,22 @@ def element_params(source: str, name: str, kind: str, table, read_valve) -> obje
     return MRStrutParams(**values, gas_law=gas_law, valve=read_valve(f"element.{name}.valve", table["valve"]))
 
 
+_GAS_COLUMNS = ((AREA, "piston_area"), (P0, "gas_pressure"), (V0, "gas_volume"), (N_POLY, "polytropic_index"),
+                (C_MAX, "stroke_max"), (K_STOP, "stop_stiffness"))
+#: (row column, parameter) each kind copies into its row as it is; LINEAR, C_H, the valve and the
+#: ride damper's scaling are derived (element_row; analysis.fmu writes the same in C)
+ROW_COLUMNS = {"tire": ((T_K, "stiffness"), (T_C, "damping")), "oleo": _GAS_COLUMNS, "mr_strut": _GAS_COLUMNS,
+               "mr_damper": ()}
+
+
 def element_row(kind: str, params, scaling: float = 1.0, damper=None) -> np.ndarray:
     """The compiled code's parameter row of one element (layout above)."""
     row = np.zeros(ROW_LENGTH)
     row[KIND] = KIND_CODES[kind]
     row[SCALE] = scaling
-    if kind == "tire":
-        row[T_K], row[T_C] = params.stiffness, params.damping
-    elif kind in ("oleo", "mr_strut"):
-        row[AREA], row[P0], row[V0] = params.piston_area, params.gas_pressure, params.gas_volume
-        row[N_POLY], row[C_MAX], row[K_STOP] = params.polytropic_index, params.stroke_max, params.stop_stiffness
+    for column, key in ROW_COLUMNS[kind]:
+        row[column] = getattr(params, key)
+    if kind in ("oleo", "mr_strut"):
         row[LINEAR] = 1.0 if params.gas_law == "linear" else 0.0
         if kind == "oleo":
             row[C_H] = params.orifice_coefficient

@@ -26,7 +26,7 @@ ROOT = Path(__file__).resolve().parents[1]
 def fmus(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("fmu")
     out = {}
-    for model in ("aircraft10", "quarter_car", "droprig_mr"):
+    for model in ("aircraft10", "quarter_car", "droprig", "droprig_mr"):
         assert main(["fmu", "--model", model, "--out", str(tmp / f"{model}.fmu")]) == 0
         out[model] = tmp / f"{model}.fmu"
     assert main(["fmu", "--model", "aircraft10", "--cosim", "--out", str(tmp / "aircraft10_cs.fmu")]) == 0
@@ -103,16 +103,17 @@ def test_a_parameter_changed_in_the_fmu_is_the_same_change_as_in_params(fmus, sh
     assert agreement(nominal, {c: ours[c] for c in model.coordinates})["x"] > 1e-2
 
 
-def test_drop_fmu_matches_the_drop_kernel(fmus):
-    """The touchdown kinds in C: a drop from the kernel's initial state, no runway, no voltage."""
+@pytest.mark.parametrize("model", ["droprig", "droprig_mr"])
+def test_drop_fmu_matches_the_drop_kernel(fmus, model):
+    """The touchdown kinds in C (oleo, MR strut, tire): a drop from the kernel's initial state, no runway, 0 V."""
     from mrgear.sim import drop as D
 
-    drop = D.setup(load_parameters(None, "droprig_mr"))
+    drop = D.setup(load_parameters(None, model))
     result = D.run_drops(drop, [D.DropCase(3.05)], [D.law("passive", drop)], duration=0.3)[0]
     x0 = D.initial_state(drop, D.DropCase(3.05))
     start = {c: x0[j] for j, c in enumerate(drop.coordinates)}
     start |= {f"{c}_vel": x0[drop.n + j] for j, c in enumerate(drop.coordinates)}
-    out = fmpy.simulate_fmu(str(fmus["droprig_mr"]), stop_time=0.3, output_interval=5e-4, start_values=start,
+    out = fmpy.simulate_fmu(str(fmus[model]), stop_time=0.3, output_interval=5e-4, start_values=start,
                             output=list(drop.coordinates), relative_tolerance=1e-9)
     for c in drop.coordinates:
         assert np.max(np.abs(np.interp(result.t, out["time"], out[c]) - result[c])) < 1e-4, c

@@ -18,40 +18,8 @@
 #include "fmi2Functions.h"
 #include "model.h"
 
-/* Element kinds and row layout: sim/force_elements.py */
-#define KIND_MR_DAMPER 0
-#define KIND_TIRE 1
-#define KIND_OLEO 2
-#define KIND_MR_STRUT 3
-#define R_KIND 0
-#define R_TK 1
-#define R_TC 2
-#define R_AREA 1
-#define R_P0 2
-#define R_V0 3
-#define R_NPOLY 4
-#define R_CMAX 5
-#define R_KSTOP 6
-#define R_CH 7
-#define R_LINEAR 8
-#define R_VALVE 9
-#define R_SCALE 23
-#define ROW 24
-/* Bouc-Wen parameters in a valve row: sim/mr_damper.py */
-#define BW_K1 0
-#define BW_K0 1
-#define BW_C0A 2
-#define BW_C0B 3
-#define BW_C1A 4
-#define BW_C1B 5
-#define BW_A 6
-#define BW_ALPHA_A 7
-#define BW_ALPHA_B 8
-#define BW_GAMMA 9
-#define BW_BETA 10
-#define BW_ETA 11
-#define BW_N 12
-#define BW_X0 13
+/* Element kinds, row layout (R_*, ROW) and Bouc-Wen parameter order (BW_*) are defined in model.h,
+   written from sim/force_elements.py and sim/mr_damper.py. */
 
 #define NSTATES (2 * N_COORD + 3 * N_MR)
 #define ONE(n) ((n) > 0 ? (n) : 1)
