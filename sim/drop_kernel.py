@@ -45,6 +45,12 @@ def _is_mr(row) -> bool:
     return row[KIND] == MR_STRUT or row[KIND] == MR_DAMPER
 
 
+@njit(cache=True, inline="always")
+def _voltage_rate(x, vcmd, n, nf, rows, i):
+    """u' = -eta (u - V) of an MR element (eq. 6); 0 for the others."""
+    return -rows[i, VALVE + ETA] * (x[2 * n + 2 * nf + i] - vcmd[i]) if _is_mr(rows[i]) else 0.0
+
+
 @njit(cache=True, error_model="numpy")
 def _deriv(x, vcmd, n, nf, G, g0, C, S, rows, dx, force, stroke, stroke_rate, push):
     """dx = f(x); leaves each element's force, stroke, rate and push in the buffers."""
@@ -63,7 +69,7 @@ def _deriv(x, vcmd, n, nf, G, g0, C, S, rows, dx, force, stroke, stroke_rate, pu
         power += diss
         dx[2 * n + i] = yd
         dx[2 * n + nf + i] = zd
-        dx[2 * n + 2 * nf + i] = -rows[i, VALVE + ETA] * (x[2 * n + 2 * nf + i] - vcmd[i]) if _is_mr(rows[i]) else 0.0
+        dx[2 * n + 2 * nf + i] = _voltage_rate(x, vcmd, n, nf, rows, i)
         dx[2 * n + 3 * nf + 1 + i] = -p * sd  # P dc/dt, c = -s
     for i in range(n):
         dx[i] = x[n + i]
@@ -113,7 +119,11 @@ def _control(kind, p, nf, stroke, stroke_rate, push, top_rate, rows, vcmd):
 
 @njit(cache=True, error_model="numpy")
 def _energies(x, n, nf, M, K, Q0, q0, S, rows):
-    """Kinetic, stored (springs and elements) and dissipated energy, and the work of gravity and lift (J)."""
+    """Kinetic, stored (springs and elements) and dissipated energy, and the work of gravity and lift (J).
+
+    Only at record samples: the elements' stored energy (a pow of the gas volume) is evaluated
+    here rather than kept by every _deriv call, where the compiler drops it as unused.
+    """
     kinetic = 0.0
     stored = 0.0
     gravity = 0.0
@@ -176,7 +186,8 @@ def run_drop(model, x0, dt, n_steps, rec_every, ctrl_every, ctrl_kind, ctrl_p, o
                     acc += A_top[i, j] * x[n + j]
                 top_rate[i] = acc
             _control(ctrl_kind, ctrl_p, nf, stroke, stroke_rate, push, top_rate, rows, vcmd)
-            _deriv(x, vcmd, n, nf, G, g0, C, S, rows, k1, force, stroke, stroke_rate, push)
+            for i in range(nf):  # only the voltage filter's rate depends on the new command
+                k1[2 * n + 2 * nf + i] = _voltage_rate(x, vcmd, n, nf, rows, i)
         for i in range(nx):
             if not np.isfinite(x[i]) or not np.isfinite(k1[i]):
                 return k, i
