@@ -161,10 +161,9 @@ def _file_hash(path: str | None) -> str:
 
 def _code_hash() -> str:
     """The simulation code a row was computed with (sim/, and this module)."""
-    h = hashlib.sha256()
-    for path in sorted(Path(__file__).resolve().parent.parent.joinpath("sim").rglob("*.py")) + [Path(__file__)]:
-        h.update(path.read_bytes())
-    return h.hexdigest()
+    from mrgear.sim import code_digest
+
+    return hashlib.sha256((code_digest() + _file_hash(__file__)).encode()).hexdigest()
 
 
 def _config_hash(cases, setup: SweepSetup, model_sha: str) -> str:

@@ -22,10 +22,6 @@ Controllers are sampled-data: every ``ctrl_every`` steps the controller reads
 the measurements and sets the commanded voltage V, held until the next sample
 (:mod:`sim.controllers`).  All functions are compiled once and cached on disk
 (``cache=True``).
-
-numba's on-disk cache of this module is keyed by the file's path and time stamp and
-records its import name, ``mrgear.sim.kernel`` (a checkout from before the ``mrgear.*`` import
-name must see this file change, or its cache would name a module that is gone).
 """
 
 from __future__ import annotations

@@ -13,10 +13,6 @@ With erratum SPEC §2.1 (eq. 3 reads ``k0 (x - y)``, as eq. 1 implies)::
 voltage.  The functions here are numba-compiled so that the simulation kernel
 can call them in its inner loop; :func:`sine_response` drives one damper alone
 (the paper's Fig. 11).
-
-numba's on-disk cache of this module is keyed by the file's path and time stamp and
-records its import name, ``mrgear.sim.mr_damper`` (a checkout from before the ``mrgear.*`` import
-name must see this file change, or its cache would name a module that is gone).
 """
 
 from __future__ import annotations

@@ -19,10 +19,6 @@ Two implementations, checked against each other and against scikit-fuzzy
   because the surface kinks along the diagonals where two memberships are equal);
 * :func:`infer` (numpy): the textbook route, aggregation sampled on a dense
   output universe, centroid of the sampled function.
-
-numba's on-disk cache of this module is keyed by the file's path and time stamp and
-records its import name, ``mrgear.sim.controllers.fuzzy`` (a checkout from before the ``mrgear.*`` import
-name must see this file change, or its cache would name a module that is gone).
 """
 
 from __future__ import annotations
