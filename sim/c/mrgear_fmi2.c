@@ -319,9 +319,10 @@ fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real x[], size_t n) {
     return fmi2OK;
 }
 fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real x[], size_t n) {
+    size_t i;
     (void)c;
     if (n != NSTATES) return fmi2Error;
-    memcpy(x, NOMINALS, n * sizeof(double));
+    for (i = 0; i < n; i++) x[i] = 1.0; /* FMI's default nominal (analysis/fmu.py says why) */
     return fmi2OK;
 }
 
