@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from mrgear.sim.force_elements import C_MAX
-from mrgear.sim.drop import SUMMARY_COLUMNS, DropCase, law, nose_up_pitch, run_drops, setup
+from mrgear.sim.drop import DEFAULT_DT, SUMMARY_COLUMNS, DropCase, law, nose_up_pitch, run_drops, setup
 from mrgear.sim.gains import Gains, render_gains
 
 from .comfort import comfort
@@ -97,7 +97,7 @@ def _figures(results, tmp: Path, title: str) -> None:
 
 
 def run_droptest(params, out: Path, sinks: list[float], laws: list[str], gains: Gains | None = None,
-                 lift: float | None = None, duration: float = 1.0, dt: float | None = None,
+                 lift: float | None = None, duration: float = 1.0, dt: float = DEFAULT_DT,
                  tune: dict | None = None, clearance: float = 0.0) -> list[dict]:
     """Drop ``params``' model at every sink speed with every law; write the outputs; return the summary rows."""
     drop = setup(params, lift)
@@ -105,8 +105,7 @@ def run_droptest(params, out: Path, sinks: list[float], laws: list[str], gains: 
     if tune is not None:
         tuned, gains = _tune(drop, sinks, tune)
     built = [law(name, drop, gains) for name in laws]
-    kwargs = {} if dt is None else {"dt": dt}
-    results = run_drops(drop, [DropCase(s, clearance=clearance) for s in sinks], built, duration=duration, **kwargs)
+    results = run_drops(drop, [DropCase(s, clearance=clearance) for s in sinks], built, duration=duration, dt=dt)
     rows = [r.summary() for r in results]
     with atomic_output_dir(out) as tmp:
         (tmp / "histories").mkdir()
