@@ -142,8 +142,8 @@ class DropSetup:
 def setup(params: ModelParameters, lift: float | None = None) -> DropSetup:
     """The kernel's view of ``params``' model, with the lift factor ``lift`` if given."""
     mod = load_generated(params.model)
-    gravity = getattr(mod, "GRAVITY", None)
-    if gravity is None or "tire" not in getattr(mod, "FORCE_KINDS", ()):
+    gravity = mod.GRAVITY
+    if gravity is None or "tire" not in mod.FORCE_KINDS:
         raise DropError(f"model '{params.model}' is not a drop model: it needs a [gravity] table and at least one "
                         "force element of kind = \"tire\" (see derive/models/droprig.toml)")
     if lift is not None:

@@ -97,10 +97,10 @@ class ModelParameters:
         """One compiled parameter row per force element, model order (sim.force_elements)."""
         from .force_elements import element_row
 
-        kinds = load_generated(self.model).FORCE_KINDS
-        names = load_generated(self.model).FORCES
+        module = load_generated(self.model)
         return np.array([element_row(kind, self.elements.get(name), scale, self.damper)
-                         for name, kind, scale in zip(names, kinds, self.force_scaling)]).reshape(len(names), -1)
+                         for name, kind, scale in zip(module.FORCES, module.FORCE_KINDS, self.force_scaling)]
+                        ).reshape(len(module.FORCES), -1)
 
     def numeric(self) -> NumericModel:
         return numeric_model(self.model, self.values)
@@ -170,7 +170,7 @@ def load_parameters(path: str | Path | None = None, model: str = "aircraft10") -
     groups: dict[str, list[tuple[str, str]]] = {}
     for name, group, kind, _unit in generated.PARAMETERS:
         groups.setdefault(group, []).append((name, kind))
-    kinds = dict(zip(generated.FORCES, getattr(generated, "FORCE_KINDS", ("mr_damper",) * len(generated.FORCES))))
+    kinds = dict(zip(generated.FORCES, generated.FORCE_KINDS))
     dampers = [name for name, kind in kinds.items() if kind == "mr_damper"]
     touchdown = [name for name, kind in kinds.items() if kind != "mr_damper"]
     expected_groups = sorted(groups) + (["gear_force_scaling", "mr_damper"] if dampers else []) + (
