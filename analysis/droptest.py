@@ -4,7 +4,7 @@
 sink speed with each law and writes, per case, the time histories
 (``histories/<law>_<sink>.csv``), the load-stroke curves (``load_stroke.png``
 and ``.csv``: the figure drop-test engineers read first), time histories
-(``time_histories.png``) and ``summary.csv``/``summary.md``
+(``time_histories.png`` and ``.csv``) and ``summary.csv``/``summary.md``
 (sim.drop.SUMMARY_COLUMNS).  ``--tune`` first tunes the force-tracking law by
 PSO and writes ``gains.toml``.
 
@@ -79,12 +79,18 @@ def _figures(results, tmp: Path, title: str) -> None:
                                                     for row in np.column_stack(padded)])
 
     fig, axes = plt.subplots(2, 2, figsize=(11, 7), sharex=True)
+    names, cols = ["t_s"], [results[0].t]  # every drop shares the time grid
     for r, style in zip(results, styles):
         f = drop.forces[r.strut()]
-        axes[0, 0].plot(r.t, r[f"compression_{f}"] * 1e3, **style)
-        axes[0, 1].plot(r.t, r[f"force_{f}"] / 1e3, **style)
-        axes[1, 0].plot(r.t, r.tire_force() / 1e3, **style)
-        axes[1, 1].plot(r.t, r.tire_force() / drop.weight, **style)
+        case = f"{r.law}_{r.case.sink:g}"
+        for ax, name, values in ((axes[0, 0], f"stroke_mm_{case}", r[f"compression_{f}"] * 1e3),
+                                 (axes[0, 1], f"strut_force_kN_{case}", r[f"force_{f}"] / 1e3),
+                                 (axes[1, 0], f"tire_force_kN_{case}", r.tire_force() / 1e3),
+                                 (axes[1, 1], f"load_factor_{case}", r.tire_force() / drop.weight)):
+            ax.plot(r.t, values, **style)
+            names.append(name)
+            cols.append(values)
+    write_csv(tmp / "time_histories.csv", names, np.column_stack(cols))
     for ax, ylabel in zip(axes.flat, ("strut stroke [mm]", "strut force [kN]", "tire force (all tires) [kN]",
                                       "load factor (ground force / weight) [-]")):
         ax.set_ylabel(ylabel)
@@ -192,7 +198,8 @@ def run_touchdown(params, out: Path, sink: float, nose_up_deg: float, roll_deg: 
         for r in results:
             names, data = _history(r)
             write_csv(tmp / "histories" / f"{r.law.replace(':', '_')}.csv", names, data)
-        _touchdown_figure(results, drop, angles, occupants)
+        names, cols = _touchdown_figure(results, drop, angles, occupants)
+        write_csv(tmp / "touchdown.csv", names, np.column_stack(cols))
         fig = plt.gcf()
         fig.suptitle(f"{params.model}: touchdown at {sink:g} m/s, {nose_up_deg:g} deg nose up")
         save(fig, tmp / "touchdown.png")
@@ -211,21 +218,27 @@ def run_touchdown(params, out: Path, sink: float, nose_up_deg: float, roll_deg: 
     return rows
 
 
-def _touchdown_figure(results, drop, angles: list[str], occupants: list[str]) -> None:
+def _touchdown_figure(results, drop, angles: list[str], occupants: list[str]) -> tuple[list[str], list]:
     """Strut forces, attitude, occupant accelerations and load factor: a colour per law, a line style per
-    gear, attitude coordinate or occupant (two legends, so the figure stays readable)."""
+    gear, attitude coordinate or occupant (two legends, so the figure stays readable).  Returns the
+    plotted curves as CSV columns (names with their units)."""
     from matplotlib.lines import Line2D
 
     dashes = ["-", "--", ":", "-."]
     fig, axes = plt.subplots(2, 2, figsize=(11, 7), sharex=True)
-    panels = [(axes[0, 0], [(drop.labels[i], lambda r, i=i: r[f"force_{drop.forces[i]}"] / 1e3) for i in drop.struts]),
-              (axes[0, 1], [(c, lambda r, c=c: np.degrees(r[c])) for c in angles]),
-              (axes[1, 0], [(c, lambda r, c=c: r[f"{c}_acc"] / drop.g) for c in occupants]),
-              (axes[1, 1], [("all tires", lambda r: r.tire_force() / drop.weight)])]
-    for ax, curves in panels:
+    panels = [(axes[0, 0], "kN", [(drop.labels[i], lambda r, i=i: r[f"force_{drop.forces[i]}"] / 1e3)
+                                  for i in drop.struts]),
+              (axes[0, 1], "deg", [(c, lambda r, c=c: np.degrees(r[c])) for c in angles]),
+              (axes[1, 0], "g", [(c, lambda r, c=c: r[f"{c}_acc"] / drop.g) for c in occupants]),
+              (axes[1, 1], "load_factor", [("all tires", lambda r: r.tire_force() / drop.weight)])]
+    names, cols = ["t_s"], [results[0].t]
+    for ax, unit, curves in panels:
         for k, r in enumerate(results):
-            for m, (_, signal) in enumerate(curves):
-                ax.plot(r.t, signal(r), color=f"C{k % 10}", linestyle=dashes[m % 4], linewidth=1.2)
+            for m, (label, signal) in enumerate(curves):
+                values = signal(r)
+                ax.plot(r.t, values, color=f"C{k % 10}", linestyle=dashes[m % 4], linewidth=1.2)
+                names.append(f"{r.law}_{label.replace(' ', '_')}_{unit}")
+                cols.append(values)
         if curves:
             ax.legend([Line2D([], [], color="0.3", linestyle=dashes[m % 4]) for m in range(len(curves))],
                       [name for name, _ in curves], fontsize=7, loc="upper right")
@@ -240,3 +253,4 @@ def _touchdown_figure(results, drop, angles: list[str], occupants: list[str]) ->
     fig.legend([Line2D([], [], color=f"C{k % 10}") for k in range(len(results))], [r.law for r in results],
                loc="lower center", ncol=len(results), fontsize=8, frameon=False, bbox_to_anchor=(0.5, 0.0))
     fig.subplots_adjust(bottom=0.14)
+    return names, cols

@@ -151,7 +151,7 @@ def test_droptest_cli_writes_every_output(tmp_path):
     rows = list(csv.DictReader(open(out / "summary.csv")))
     assert {r["controller"] for r in rows} == {"passive", "constant:5", "skyhook", "force-tracking"}
     assert len(rows) == 8
-    for name in ("load_stroke.png", "load_stroke.csv", "time_histories.png", "summary.md"):
+    for name in ("load_stroke.png", "load_stroke.csv", "time_histories.png", "time_histories.csv", "summary.md"):
         assert (out / name).stat().st_size > 0
     history = list(csv.DictReader(open(out / "histories" / "force-tracking_3.05.csv")))
     assert float(history[-1]["t_s"]) == pytest.approx(0.5)
@@ -183,6 +183,8 @@ def test_touchdown_main_gears_first_then_nose(tmp_path):
     assert {"xp1_acc_peak_g", "xp1_wk_rms_m_s2", "theta_min_deg"} <= set(rows[0])
     loads = list(csv.DictReader(open(out / "gear_loads.csv")))
     assert len(loads) == 2 * 6
+    curves = open(out / "touchdown.csv").readline().strip().split(",")
+    assert curves[0] == "t_s" and "passive_xp1_g" in curves and "force-tracking_all_tires_load_factor" in curves
 
 
 @pytest.mark.parametrize("edit,message", [
