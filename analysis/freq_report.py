@@ -1,11 +1,12 @@
-"""`mrgear freq`: Fig. 20, the three linear views against the stepped-sine response, a voltage sweep.
+"""`mrgear freq`: frequency responses, the linear views against the stepped-sine response, a voltage sweep.
 
 Which outputs are drawn comes from the model's roles (sim.model.Roles): the
 frequency-response figure shows every shown coordinate, all tires moving in
 phase except for a roll coordinate, which is driven by the left-track tires
 alone (a symmetric aircraft does not roll when every tire moves together);
-the detailed comparisons use the body's heave and pitch and the first
-occupant (else the first shown coordinates).
+the detailed comparisons use the body's heave, pitch and roll, every
+occupant and the first occupant's acceleration (else the first shown
+coordinates), or the outputs the caller names (``--outputs``).
 """
 
 from __future__ import annotations
@@ -42,16 +43,48 @@ def reference_output(model) -> str:
     return model.roles.role_of("heave") or model.roles.shown[0]
 
 
-def compare_outputs(model) -> list[tuple[str, str]]:
-    """(output, axis label) of the detailed comparisons: heave, pitch, an occupant, and its acceleration."""
+def output_choices(model) -> list[str]:
+    """Every output the detailed comparisons can show: each coordinate, and the acceleration of each one
+    that has no ground damper on it (``<coordinate>_acc``)."""
+    return list(model.coordinates) + [f"{model.coordinates[i]}_acc" for i in fr.output_rows(model)[1]]
+
+
+def default_outputs(model) -> list[str]:
+    """The detailed comparisons' outputs by role: the body's heave, pitch and roll and every occupant (else the
+    first three shown coordinates), and the acceleration of the first occupant (else of the heave) if it can be
+    an output."""
     roles = model.roles
-    picks = [roles.role_of("heave"), roles.role_of("pitch"), (roles.comfort or [None])[0]]
-    picks = list(dict.fromkeys(c for c in picks if c)) or roles.shown[:3]
-    outputs = [(c, f"{roles.label(c)} [{roles.unit(c)}/m]") for c in picks]
-    if model.index(picks[-1]) in fr.output_rows(model)[1]:  # an acceleration output needs no ground damper on it
-        c = picks[-1]
-        outputs.append((f"{c}_acc", f"{roles.label(c)} acc. [({roles.unit(c)}/s$^2$)/m]"))
-    return outputs
+    picks = roles.with_role("heave", "pitch", "roll") + roles.with_role("occupant")
+    picks = picks or roles.shown[:3]
+    felt = (roles.with_role("occupant") or roles.with_role("heave") or [None])[0]
+    if felt is not None and f"{felt}_acc" in output_choices(model):
+        picks.append(f"{felt}_acc")
+    return picks
+
+
+def compare_outputs(model, outputs: list[str] | None = None) -> list[tuple[str, str]]:
+    """(output, axis label) of the detailed comparisons: ``outputs`` (default: :func:`default_outputs`).
+
+    Raises
+    ------
+    MrgearError
+        An output that is neither a coordinate nor the acceleration of one without a ground damper.
+    """
+    roles = model.roles
+    choices = output_choices(model)
+    outputs = list(dict.fromkeys(outputs)) if outputs else default_outputs(model)
+    unknown = [o for o in outputs if o not in choices]
+    if unknown:
+        raise MrgearError(f"--outputs {','.join(unknown)}: model '{model.name}' has no such output; choose from "
+                          f"{', '.join(choices)}")
+    rows = []
+    for out in outputs:
+        c = out.removesuffix("_acc")
+        if out.endswith("_acc") and c in model.coordinates:
+            rows.append((out, f"{roles.label(c)} acc. [({roles.unit(c)}/s$^2$)/m]"))
+        else:
+            rows.append((out, f"{roles.label(out)} [{roles.unit(out)}/m]"))
+    return rows
 
 
 def _curve_csv(path: Path, freqs, curves: dict[str, np.ndarray]) -> None:
@@ -63,7 +96,7 @@ def _curve_csv(path: Path, freqs, curves: dict[str, np.ndarray]) -> None:
     write_csv(path, header, np.column_stack(cols))
 
 
-def fig20(params, freqs, voltage, tmp: Path) -> tuple[list[tuple], str]:
+def frequency_response_figure(params, freqs, voltage, tmp: Path) -> tuple[list[tuple], str]:
     model = linear_view(params)  # tires and struts at their static state
     sys = fr.linear_system(model, fr.structural_damping(params, voltage, model), name="structural")
     curves, peak_rows = {}, []
@@ -90,14 +123,14 @@ def fig20(params, freqs, voltage, tmp: Path) -> tuple[list[tuple], str]:
     return peak_rows, stem
 
 
-def bode(params, freqs, voltage, tires, tmp: Path) -> None:
+def bode(params, freqs, voltage, tires, tmp: Path, outputs: list[str] | None = None) -> None:
     """Bode magnitude and phase of the structural and small-signal views (the compare_outputs displacements)."""
     model = linear_view(params)  # tires and struts at their static state
     w = ssr.tire_weights(model, tires)
     views = {"structural": fr.linear_system(model, fr.structural_damping(params, voltage, model)),
              "small-signal": fr.linear_system(model, small_signal=params, voltage=voltage)}
-    outputs = [o for o in compare_outputs(model) if not o[0].endswith("_acc")]
-    fig, axes = plt.subplots(2, len(outputs), figsize=(4.7 * len(outputs), 6.5), sharex=True, squeeze=False)
+    outputs = [o for o in compare_outputs(model, outputs) if o[0] in model.coordinates]
+    fig, axes = plt.subplots(2, len(outputs), figsize=(min(4.7 * len(outputs), 24), 6.5), sharex=True, squeeze=False)
     curves = {}
     for j, (out, label) in enumerate(outputs):
         for (name, sys), style in zip(views.items(), ("-", "--")):
@@ -118,7 +151,7 @@ def bode(params, freqs, voltage, tires, tmp: Path) -> None:
 
 
 def views_vs_stepped_sine(params, freqs, sine_freqs, voltage, amplitude, tires, tmp: Path, progress,
-                          sine: dict) -> tuple[list, dict]:
+                          sine: dict, outputs: list[str] | None = None) -> tuple[list, dict]:
     model = linear_view(params)  # tires and struts at their static state
     w = ssr.tire_weights(model, tires)
     st = fr.linear_system(model, fr.structural_damping(params, voltage, model))
@@ -127,7 +160,7 @@ def views_vs_stepped_sine(params, freqs, sine_freqs, voltage, amplitude, tires, 
     hb, _ = fr.harmonic_balance_response(model, params, voltage, amplitude, sine_freqs, w)
     nl = ssr.run(params, sine_freqs, amplitude, voltage, tires, progress=progress, **sine)
     peak_rows, curves, settle_rows = [], {}, []
-    outputs = compare_outputs(model)
+    outputs = compare_outputs(model, outputs)
     cols = 2 if len(outputs) > 1 else 1
     fig, axes = plt.subplots(int(np.ceil(len(outputs) / cols)), cols, figsize=(6 * cols, 4 * np.ceil(len(outputs) / cols)),
                              squeeze=False)
@@ -219,8 +252,12 @@ def voltage_sweep(params, freqs, sine_freqs, voltages, amplitude, tmp: Path, pro
 
 def run(params: ModelParameters, out: Path, voltage: float = 0.0, amplitude: float = 0.005, fmin: float = 0.2,
         fmax: float = 25.0, sine_points: int = 28, voltages=(0.0, 0.5, 1.0, 2.0, 5.0), progress: bool = True,
-        tires: str = "all", sine_duration: float = 60.0) -> dict:
-    """Write ``out/``; each stepped-sine run lasts ``sine_duration`` s, fitted over its last third (at most 8 s)."""
+        tires: str = "all", sine_duration: float = 60.0, outputs: list[str] | None = None) -> dict:
+    """Write ``out/``; each stepped-sine run lasts ``sine_duration`` s, fitted over its last third (at most 8 s).
+
+    ``outputs``: the coordinates (and ``<coordinate>_acc``) of the detailed comparisons; default by role
+    (:func:`default_outputs`).
+    """
     from . import checks
 
     checks.band(fmin, fmax)
@@ -237,31 +274,32 @@ def run(params: ModelParameters, out: Path, voltage: float = 0.0, amplitude: flo
     freqs = np.logspace(np.log10(fmin), np.log10(fmax), 600)
     sine_freqs = np.logspace(np.log10(max(fmin, 0.3)), np.log10(fmax), sine_points)
     model = linear_view(params)  # tires and struts at their static state
+    compare_outputs(model, outputs)  # an unknown output, before any work
     modes = modal.natural_frequencies(model)
     with atomic_output_dir(out) as tmp:
-        peaks_fig20, fig20_stem = fig20(params, freqs, voltage, tmp)
-        bode(params, freqs, voltage, tires, tmp)
+        peaks_response, response_stem = frequency_response_figure(params, freqs, voltage, tmp)
+        bode(params, freqs, voltage, tires, tmp, outputs)
         peaks_views, extra = views_vs_stepped_sine(params, freqs, sine_freqs, voltage, amplitude, tires, tmp, progress,
-                                                   sine)
+                                                   sine, outputs)
         # the sweep and the amplitude study look at the low modes, where the peaks move
         resonance = np.logspace(np.log10(max(fmin, 0.5)), np.log10(max(min(fmax, 5.0), fmin * 1.01)),
                                 min(24, sine_points))
         sweep = voltage_sweep(params, freqs, resonance, voltages, amplitude, tmp, progress, sine)
         study = amplitude_study(params, resonance, voltage, (1e-5, 1e-4, 1e-3, 5e-3, 2e-2), progress, sine)
-        peak_rows = peaks_fig20 + peaks_views
+        peak_rows = peaks_response + peaks_views
         write_csv(tmp / "peaks.csv", ["view", "output", "peak_hz", "peak_magnitude"], peak_rows)
         write_csv(tmp / "amplitude_study.csv", ["ground_amplitude_m", "max_rel_diff_to_small_signal",
                                                 "max_rel_diff_to_structural", "position_0_small_signal_1_structural",
                                                 "peak_reference_per_m_0p5_to_5hz"], study)
         md = [f"# Frequency response of {markdown_code(model.name)} (MR {voltage:g} V)", "",
-              f"![frequency response]({fig20_stem}.png)", "",
+              f"![frequency response]({response_stem}.png)", "",
               "The frequency responses use the *structural* view (each damper a viscous c0(V) x gear scaling)"
-              + (", the linear M, C, K model the paper's Fig. 20 implies" if study_for(model) is not None else "")
+              + (", the linear M, C, K model behind the paper's frequency-response figure" if study_for(model) is not None else "")
               + "; tires and struts enter at their tangent stiffness and damping at the static state; a roll "
               "coordinate is excited by its left-track tire alone (with all tires in phase a symmetric vehicle "
               "does not roll).", "",
               "Peaks of the frequency responses beside the undamped modes (derived model):", "",
-              markdown_table(["output", "peak [Hz]", "|H|"], [(o, f"{f:.3f}", f"{m:.3g}") for _, o, f, m in peaks_fig20]),
+              markdown_table(["output", "peak [Hz]", "|H|"], [(o, f"{f:.3f}", f"{m:.3g}") for _, o, f, m in peaks_response]),
               markdown_table(["mode", "f [Hz]", "dominant"], [(i + 1, f"{h:.3f}", markdown_text(lab)) for i, (h, lab) in enumerate(zip(modes.hz, modes.labels))]),
               "## Bode plots of the linear views", "", "![bode](bode.png)", "",
               f"## Three linear views against the nonlinear stepped-sine response ({tires} tires)", "",
