@@ -31,6 +31,8 @@ from pathlib import Path
 import numpy as np
 from tqdm.auto import tqdm
 
+from mrgear.sim.atomic import note_command, note_run
+from mrgear.sim.controllers import build, controlled_forces
 from mrgear.sim.errors import MrgearError
 from mrgear.sim.gains import Gains, load_gains
 from mrgear.sim.parameters import ModelParameters
@@ -74,8 +76,22 @@ class SweepSetup:
 
 
 def rms_signals(model) -> list[str]:
-    """Accelerations whose RMS the sweep reports: the body's (else every shown coordinate's)."""
-    return [f"{c}_acc" for c in (model.roles.body or model.roles.shown)]
+    """Accelerations whose RMS the sweep reports: every shown coordinate's (roles other than unsprung)."""
+    return [f"{c}_acc" for c in model.roles.shown]
+
+
+def law_settings(controllers, model, gains: Gains) -> dict:
+    """Every law's parameters as the sweep's runs use them, and where its gains came from (for mrgear.json)."""
+    laws = {}
+    for name in controllers:
+        law = build(name, model, gains)
+        laws[name] = law.settings(controlled_forces(model)) | law.provenance()
+    return laws
+
+
+def reference_signal(model) -> str:
+    """The acceleration the summary's figure and table headline: the heave's, else the first shown."""
+    return f"{model.roles.role_of('heave') or model.roles.shown[0]}_acc"
 
 
 @dataclass(frozen=True)
@@ -117,8 +133,6 @@ def varied(params: ModelParameters, variation: str) -> ModelParameters:
 def run_chunk(cases: list[SweepCase], setup: SweepSetup) -> list[dict]:
     """Metrics of cases that share one controller (runs in this process or on a Dask worker)."""
     import os
-
-    from mrgear.sim.controllers import build
 
     if setup.generated_dir:
         os.environ.setdefault("MRGEAR_GENERATED_DIR", setup.generated_dir)
@@ -262,8 +276,9 @@ def read_ledger(ledger: Path, keys: list[str] | None = None) -> dict[str, dict]:
     return done
 
 
-def summarise(rows: list[dict], comfort_signal: str, reference_acc: str) -> list[tuple]:
-    """controller, class, speed, variation: mean, min, max of the Wk-weighted RMS of ``comfort_signal``."""
+def summarise(rows: list[dict], comfort_signal: str, rms_accs: list[str]) -> list[tuple]:
+    """controller, class, speed, variation, runs: mean, min, max of the Wk-weighted RMS of ``comfort_signal``,
+    its mean VDV, and the mean RMS of each of ``rms_accs``."""
     groups: dict[tuple, list[dict]] = {}
     for r in rows:
         groups.setdefault((r["controller"], r["runway_class"], r["speed"], r["variation"]), []).append(r)
@@ -271,24 +286,29 @@ def summarise(rows: list[dict], comfort_signal: str, reference_acc: str) -> list
     for (law, cls, speed, var), rs in sorted(groups.items(), key=lambda kv: (kv[0][1], kv[0][0], kv[0][2], kv[0][3])):
         w = np.array([r[f"{comfort_signal}_wk_weighted_rms"] for r in rs])
         vdv = np.array([r[f"{comfort_signal}_wk_vdv"] for r in rs])
-        bounce = np.array([r[f"{reference_acc}_rms"] for r in rs])
-        out.append((law, cls, speed, var, len(rs), w.mean(), w.min(), w.max(), vdv.mean(), bounce.mean()))
+        means = [float(np.mean([r[f"{sig}_rms"] for r in rs])) for sig in rms_accs]
+        out.append((law, cls, speed, var, len(rs), w.mean(), w.min(), w.max(), vdv.mean(), *means))
     return out
 
 
 def plot(summary, label: str, path: Path) -> None:
     classes = sorted({s[1] for s in summary})
     laws = list(dict.fromkeys(s[0] for s in summary))
+    variations = list(dict.fromkeys(s[3] for s in summary))  # "" (the parameters as given) first when present
+    markers = ("o", "s", "^", "D", "v", "P")
     fig, axes = plt.subplots(1, len(classes), figsize=(5 * len(classes), 4), squeeze=False, sharey=False)
     for ax, cls in zip(axes[0], classes):
         for i, law in enumerate(laws):
-            pts = sorted((s[2], s[5], s[6], s[7]) for s in summary if s[0] == law and s[1] == cls and not s[3])
-            if not pts:
-                continue
-            v, mean, lo, hi = map(np.array, zip(*pts))
-            st = style_for(law, i)
-            ax.plot(v, mean, marker="o", **st)
-            ax.fill_between(v, lo, hi, color=st["color"], alpha=0.15)
+            for j, var in enumerate(variations):
+                pts = sorted((s[2], s[5], s[6], s[7]) for s in summary if s[0] == law and s[1] == cls and s[3] == var)
+                if not pts:
+                    continue
+                v, mean, lo, hi = map(np.array, zip(*pts))
+                st = style_for(law, i) | {"marker": markers[j % len(markers)]}
+                if var:  # a --vary case: the law's colour and line, its own marker, the variation in the legend
+                    st["label"] = f"{st['label']}, {var}"
+                ax.plot(v, mean, **st)
+                ax.fill_between(v, lo, hi, color=st["color"], alpha=0.15)
         ax.set_title(f"ISO 8608 class {cls}")
         ax.set_xlabel("taxi speed [m/s]")
         ax.set_ylabel(f"{label} Wk-weighted RMS [m/s$^2$]")
@@ -315,8 +335,10 @@ def run(out: Path, params: ModelParameters, controllers, speeds, classes, seeds:
     model = params.numeric()
     if not model.roles.comfort:
         raise MrgearError(f"model '{model.name}' has no coordinate to rate for comfort (role occupant, seat or heave)")
-    comfort_signal, reference_acc = model.roles.comfort[0], rms_signals(model)[0]
+    comfort_signal, reference_acc, accs = model.roles.comfort[0], reference_signal(model), rms_signals(model)
     setup = SweepSetup.of(params, gains, duration)
+    note_command("sweep")
+    note_run(**params.provenance(), laws=law_settings(controllers, model, setup.gains))
     cases = make_cases(controllers, speeds, classes, seeds, variations)
     out.parent.mkdir(parents=True, exist_ok=True)
     ledger = out.parent / f".{out.name}.ledger-{_config_hash(cases, setup)}.jsonl"
@@ -326,13 +348,13 @@ def run(out: Path, params: ModelParameters, controllers, speeds, classes, seeds:
               f"cases, options or code) beside {out}; their rows are not reused: {', '.join(p.name for p in others)}",
               file=sys.stderr)
     rows = execute(cases, setup, scheduler, ledger, progress)
-    summary = summarise(rows, comfort_signal, reference_acc)
+    summary = summarise(rows, comfort_signal, accs)
     with atomic_output_dir(out) as tmp:
         keys = list(rows[0])
         write_csv(tmp / "runs.csv", keys, [[r[k] for k in keys] for r in rows])
         c = comfort_signal
         header = ["controller", "runway_class", "speed_m_s", "variation", "realisations", f"{c}_wk_rms_mean",
-                  f"{c}_wk_rms_min", f"{c}_wk_rms_max", f"{c}_vdv_mean", f"{reference_acc}_rms_mean"]
+                  f"{c}_wk_rms_min", f"{c}_wk_rms_max", f"{c}_vdv_mean"] + [f"{a}_rms_mean" for a in accs]
         write_csv(tmp / "summary.csv", header, summary)
         plot(summary, model.roles.label(c), tmp / "comfort_vs_speed.png")
         ramp = plot_runway_start(scenario_for(cases[-1], model, duration), model, tmp / "runway_start.png")
@@ -348,8 +370,11 @@ def run(out: Path, params: ModelParameters, controllers, speeds, classes, seeds:
             "![runway start](runway_start.png)\n\n"
             + markdown_table(["controller", "class", "speed [m/s]", "variation", "runs", "Wk RMS mean", "min", "max",
                               "VDV mean", f"{reference_acc} RMS"],
-                             [(a, b, f"{c:g}", d or "-", e, f"{f:.3f}", f"{g:.3f}", f"{h:.3f}", f"{i:.3f}", f"{j:.3f}")
-                              for a, b, c, d, e, f, g, h, i, j in summary]))
+                             [(a, b, f"{c:g}", d or "-", e, f"{f:.3f}", f"{g:.3f}", f"{h:.3f}", f"{i:.3f}",
+                               f"{rest[accs.index(reference_acc)]:.3f}")
+                              for a, b, c, d, e, f, g, h, i, *rest in summary])
+            + "\n`summary.csv` has the mean RMS acceleration of every coordinate but the unsprung ones "
+            + f"({', '.join(f'`{a}`' for a in accs)}); `runs.csv` has every run.\n")
     ledger.unlink(missing_ok=True)
     return rows
 
