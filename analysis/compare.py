@@ -2,8 +2,9 @@
 
 For any model: one figure per shown coordinate (motion and acceleration; the
 model's roles decide which, sim.model.Roles), the commanded voltage of every
-law but passive, the forces of every force element, the runway under every
-tire and the fuzzy controller's surface and memberships, each with a CSV, and
+law but passive, the forces of every force element (passive included), the
+runway under every tire and, where the fuzzy law runs, its surface and
+memberships in the first MR element's own units, each with a CSV, and
 ``metrics.csv``.  Where the paper's study applies to the model
 (analysis.paper_data), the figures carry the paper's numbers (Figs 9-10,
 12-19, 21-23) and a table sets our findings beside the paper's claims.
@@ -15,11 +16,12 @@ from pathlib import Path
 
 import numpy as np
 
-from mrgear.sim.controllers import Controller
+from mrgear.sim.atomic import note_command, note_run
+from mrgear.sim.controllers import Controller, controlled_forces
 from mrgear.sim.controllers import fuzzy as fz
 from mrgear.sim.parameters import ModelParameters
 from mrgear.sim.road import Scenario
-from mrgear.sim.simulate import SimulationResult, simulate
+from mrgear.sim.simulate import SimulationResult, simulate, sized
 
 from .comfort import WK, comfort
 from .output import atomic_output_dir, markdown_code, markdown_table, write_csv
@@ -32,6 +34,14 @@ METRIC_HEADER = ["controller", "signal", "label", "quantity", "rms", "peak", "rm
 
 def run_cases(params: ModelParameters, scenario: Scenario, controllers: list[Controller]) -> dict[str, SimulationResult]:
     return {c.name: simulate(params, scenario, c) for c in controllers}
+
+
+def fuzzy_scales(controller: fz.FuzzyController, mr_forces: list[str]) -> list[tuple[str, float, float, float]]:
+    """(element, x_scale [m], v_scale [m/s], vmax [V]) of a sized fuzzy law, one row per MR element."""
+    n = len(mr_forces)
+    rows = zip(mr_forces, fz.per_gear(controller.x_scale, n, "x_scale"), fz.per_gear(controller.v_scale, n, "v_scale"),
+               fz.per_gear(controller.vmax, n, "vmax"))
+    return [(f, float(x), float(v), float(u)) for f, x, v, u in rows]
 
 
 def _change_pct(value: float, passive: float | None) -> float:
@@ -129,8 +139,13 @@ def plot_road_profile(scenario: Scenario, inputs, labels, title, path_png, path_
     write_csv(path_csv, ["t_s"] + [f"{name}_m" for name in inputs], np.column_stack([t, xg]))
 
 
-def plot_fuzzy_surface(title, path_png, path_csv):
-    xs, vs, U = fz.control_surface()
+def plot_fuzzy_surface(title, path_png, path_csv, scales: tuple[str, float, float, float]):
+    """The law's voltage over one element's own universes (``scales``: element, x_scale, v_scale, vmax)."""
+    _, x_scale, v_scale, vmax = scales
+    xs, vs, U = fz.control_surface()  # on the law's normalised universes, mapped onto the element's below
+    xs = xs / fz.X_UNIVERSE[1] * x_scale
+    vs = vs / fz.V_UNIVERSE[1] * v_scale
+    U = U / fz.U_UNIVERSE[1] * vmax
     X, V = np.meshgrid(xs, vs, indexing="ij")
     fig = plt.figure(figsize=(7, 5))
     ax = fig.add_subplot(projection="3d")
@@ -143,16 +158,19 @@ def plot_fuzzy_surface(title, path_png, path_csv):
     write_csv(path_csv, ["x_m", "v_m_s", "u_V"], np.column_stack([X.ravel(), V.ravel(), U.ravel()]))
 
 
-def plot_memberships(title, path_png, path_csv):
+def plot_memberships(title, path_png, path_csv, scales: tuple[str, float, float, float]):
+    """The membership functions over one element's own universes (``scales`` as in :func:`plot_fuzzy_surface`)."""
+    _, x_scale, v_scale, vmax = scales
     fig, axes = plt.subplots(3, 1, figsize=(7, 7))
     rows = {}
-    for ax, (lo, hi), sets, label in (
-        (axes[0], fz.X_UNIVERSE, fz.INPUT_SETS, "displacement x [m]"),
-        (axes[1], fz.V_UNIVERSE, fz.INPUT_SETS, "velocity v [m/s]"),
-        (axes[2], fz.U_UNIVERSE, fz.OUTPUT_SETS, "voltage u [V]"),
+    for ax, (lo, hi), end, sets, label in (
+        (axes[0], fz.X_UNIVERSE, x_scale, fz.INPUT_SETS, "displacement x [m]"),
+        (axes[1], fz.V_UNIVERSE, v_scale, fz.INPUT_SETS, "velocity v [m/s]"),
+        (axes[2], fz.U_UNIVERSE, vmax, fz.OUTPUT_SETS, "voltage u [V]"),
     ):
         grid = np.linspace(lo, hi, 601)
         mu = fz.triangles(grid, lo, hi, len(sets))
+        grid = grid / hi * end  # the universe's end is the element's scale
         for name, m in zip(sets, mu):
             ax.plot(grid, m, label=name)
         rows[label] = (grid, mu, sets)
@@ -170,7 +188,7 @@ def plot_memberships(title, path_png, path_csv):
     write_csv(path_csv, header, np.column_stack(cols))
 
 
-def _figures(results, scenario, model, study: Study | None, tmp: Path) -> list[str]:
+def _figures(results, scenario, model, study: Study | None, tmp: Path, fuzzy: fz.FuzzyController | None) -> list[str]:
     """Write every figure and its CSV; return the file stems in report order."""
     roles = model.roles
     names = list(results)
@@ -194,10 +212,14 @@ def _figures(results, scenario, model, study: Study | None, tmp: Path) -> list[s
     plot_per_force(results, names, gears, "force", "force [N]", title, png, csv)
     png, csv, title = figure("road", "road_profile", "Runway under each tire")
     plot_road_profile(scenario, model.inputs, model.input_labels, title, png, csv)
-    png, csv, title = figure("fuzzy_surface", "fuzzy_surface", "Surface of the fuzzy logic controller")
-    plot_fuzzy_surface(title, png, csv)
-    png, csv, title = figure("fuzzy_memberships", "fuzzy_memberships", "Membership functions of the inputs and the output")
-    plot_memberships(title, png, csv)
+    if fuzzy is not None:  # the fuzzy law's surface and memberships in the first MR element's own units
+        scales = fuzzy_scales(fuzzy, [f for f, _ in mr])[0]
+        where = f"\n({scales[0]}: x_scale {scales[1]:.3g} m, v_scale {scales[2]:.3g} m/s, vmax {scales[3]:g} V)"
+        png, csv, title = figure("fuzzy_surface", "fuzzy_surface", "Surface of the fuzzy logic controller")
+        plot_fuzzy_surface(title + where, png, csv, scales)
+        png, csv, title = figure("fuzzy_memberships", "fuzzy_memberships",
+                                 "Membership functions of the inputs and the output")
+        plot_memberships(title + where, png, csv, scales)
     return stems
 
 
@@ -206,10 +228,15 @@ def run(params: ModelParameters, scenario: Scenario, controllers: list[Controlle
 
     model = params.numeric()
     study = study_for(model)
+    controllers = [sized(c, params, scenario) for c in controllers]  # a fuzzy law's scales, once for the figures too
+    fuzzy = next((c for c in controllers if isinstance(c, fz.FuzzyController)), None)
+    # mrgear.json: this model and every law's parameters as used (a caller that is not the CLI noted nothing)
+    note_command("compare")
+    note_run(**params.provenance(), laws={c.name: c.settings(controlled_forces(model)) | c.provenance() for c in controllers})
     results = run_cases(params, scenario, controllers)
     rows = metrics_rows(results, model.roles)
     with atomic_output_dir(out) as tmp:
-        stems = _figures(results, scenario, model, study, tmp)
+        stems = _figures(results, scenario, model, study, tmp, fuzzy)
         write_csv(tmp / "metrics.csv", METRIC_HEADER, [["" if isinstance(v, float) and np.isnan(v) else v for v in row]
                                                        for row in rows])
         fmt = lambda v, spec: "" if np.isnan(v) else format(v, spec)  # noqa: E731

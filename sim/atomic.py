@@ -82,8 +82,15 @@ def termination_requested() -> bool:
 
 
 def end_run() -> None:
-    """The command is over: a termination it received does not stop later writers of this process."""
+    """The command is over: a termination it received does not stop later writers of this process, and its
+    metadata is not recorded by them."""
     _state.update(terminating=False, holding=0, pending=None)
+    _run.clear()
+
+
+def note_command(command: str) -> None:
+    """Name the command in the metadata, unless one has begun (a library call outside the CLI names its own)."""
+    _run.setdefault("command", command)
 
 
 def hold_stop(stop: BaseException) -> bool:
