@@ -37,8 +37,32 @@ def _fmt_complex(w: complex) -> str:
     return f"{w.real:.4f} {'+' if w.imag >= 0 else '-'} {abs(w.imag):.4f}j" if abs(w.imag) > 1e-9 else f"{w.real:.4f}"
 
 
-def plot_mode_shapes(modes: modal.Modes, labels: tuple[str, ...], path: Path) -> None:
+def reference_lengths(model) -> dict[str, float]:
+    """For each rotation (unit "rad"): the largest lever arm of a force element on it, m/rad (1 m if none acts).
+
+    A rotation times its reference length is the displacement it gives at its
+    farthest force element, so it compares with the translations in metres.
+    """
+    S = np.abs(np.asarray(model.S, float))
+    return {c: (float(S[:, i].max()) if S.size and S[:, i].max() > 0 else 1.0)
+            for i, (c, u) in enumerate(zip(model.coordinates, model.coordinate_units)) if u == "rad"}
+
+
+def plotted_shapes(modes: modal.Modes, model) -> np.ndarray:
+    """Each mode shape in metres (rotations times :func:`reference_lengths`), normalised to max |entry| = 1."""
+    lengths = reference_lengths(model)
+    scale = np.array([lengths.get(c, 1.0) for c in model.coordinates])
+    shapes = modes.shapes.astype(float) * scale[:, None]
+    return shapes / np.max(np.abs(shapes), axis=0)
+
+
+def plot_mode_shapes(modes: modal.Modes, model, path: Path) -> np.ndarray:
+    """Bar chart of every mode (:func:`plotted_shapes`, rotations hatched); returns the plotted values
+    (coordinate x mode)."""
     n = len(modes.omega)
+    shown = plotted_shapes(modes, model)
+    lengths = reference_lengths(model)
+    rotation = [c in lengths for c in model.coordinates]
     cols = min(5, n)
     rows = int(np.ceil(n / cols))
     fig, axes = plt.subplots(rows, cols, figsize=(3.2 * cols, 3.0 * rows), sharey=True, squeeze=False)
@@ -46,14 +70,20 @@ def plot_mode_shapes(modes: modal.Modes, labels: tuple[str, ...], path: Path) ->
         if j >= n:
             ax.axis("off")
             continue
-        shape = modes.shapes[:, j] / np.max(np.abs(modes.shapes[:, j]))
-        ax.bar(range(len(shape)), shape, color=["tab:red" if v < 0 else "tab:blue" for v in shape])
-        ax.set_xticks(range(len(shape)), labels, rotation=90, fontsize=7)
+        shape = shown[:, j]
+        ax.bar(range(len(shape)), shape, color=["tab:red" if v < 0 else "tab:blue" for v in shape],
+               hatch=[("//" if r else "") for r in rotation], edgecolor="k", linewidth=0.3)
+        ax.set_xticks(range(len(shape)), model.coordinate_labels, rotation=90, fontsize=7)
         ax.axhline(0, color="k", lw=0.5)
         ax.set_title(f"mode {j + 1}: {modes.omega[j]:.2f} rad/s\n({modes.hz[j]:.2f} Hz) {modes.labels[j]}", fontsize=8)
     axes[0, 0].set_ylabel("normalised amplitude [-]")
-    fig.suptitle("Undamped mode shapes (derived model), normalised to max |entry| = 1")
+    title = "Undamped mode shapes (derived model), normalised to max |entry| = 1"
+    if lengths:
+        title += ("\nrotations (hatched) as the displacement at their farthest force element: "
+                  + ", ".join(f"{c} x {L:.3g} m" for c, L in lengths.items()))
+    fig.suptitle(title)
     save(fig, path)
+    return shown
 
 
 def run(params: ModelParameters, out: Path, viscous: float | None = None) -> dict:
@@ -70,7 +100,9 @@ def run(params: ModelParameters, out: Path, viscous: float | None = None) -> dic
         c_note = f"{viscous:g} N s/m" if viscous is not None else "c0(0 V) of each element's Bouc-Wen table"
         write_csv(tmp / "damped_modes.csv", ["pole_real", "pole_imag", "omega_n_rad_s", "zeta"],
                   [(p.real, p.imag, w, z) for p, w, z in zip(damped.poles, damped.omega, damped.zeta)])
-        plot_mode_shapes(modes, model.coordinate_labels, tmp / "mode_shapes.png")
+        plotted = plot_mode_shapes(modes, model, tmp / "mode_shapes.png")
+        write_csv(tmp / "mode_shapes_plotted.csv", ["coordinate", "unit"] + [f"mode{j + 1}" for j in range(model.n)],
+                  [(c, u, *plotted[i]) for i, (c, u) in enumerate(zip(model.coordinates, model.coordinate_units))])
         md = [f"# Modal analysis of `{params.model}`", "",
               f"Parameters: {markdown_code(display_path(params.source))}.", "",
               "## Undamped natural frequencies (derived model)", "",
@@ -105,6 +137,11 @@ def run(params: ModelParameters, out: Path, viscous: float | None = None) -> dic
                    markdown_table(["entry", "row", "column", "printed", "derived", "equation"], diff_rows)]
             summary["paper_comparison"] = [[m, p, [pm.real, pm.imag], d] for m, p, pm, d, _ in rows]
             summary["stiffness_differences"] = [r[0] for r in diff_rows]
-        md += ["", "![mode shapes](mode_shapes.png)", ""]
+        md += ["", "![mode shapes](mode_shapes.png)", "",
+               "`mode_shapes.csv`: the mass-normalised shapes (phi^T M phi = I, SI units); "
+               "`mode_shapes_plotted.csv`: the figure's values, each rotation times its reference length (the "
+               "largest lever arm of a force element on it"
+               + (": " + ", ".join(f"`{c}` {L:.4g} m" for c, L in reference_lengths(model).items()) if reference_lengths(model) else "")
+               + "), normalised to max |entry| = 1 in every mode.", ""]
         (tmp / "modal.md").write_text("\n".join(md))
     return summary
