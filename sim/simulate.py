@@ -44,10 +44,15 @@ class SimulationDiverged(MrgearError, FloatingPointError):
     """A run produced a non-finite state."""
 
 
+def highest_frequency(scenarios: Sequence[Scenario]) -> float:
+    """The fastest content of these scenarios' runways, Hz (0 for smooth ones)."""
+    return max((s.runway.max_frequency() for s in scenarios), default=0.0)
+
+
 def default_dt(scenarios: Sequence[Scenario]) -> float:
     """The default step for these runways: DEFAULT_DT, halved until the fastest ground input has
     MIN_STEPS_PER_CYCLE steps per cycle (a step that still divides the 1 ms record and control periods)."""
-    f = max((s.runway.max_frequency() for s in scenarios), default=0.0)
+    f = highest_frequency(scenarios)
     dt = DEFAULT_DT
     while f * dt * MIN_STEPS_PER_CYCLE > 1 and dt > 1e-6:
         dt *= 0.5
@@ -55,7 +60,8 @@ def default_dt(scenarios: Sequence[Scenario]) -> float:
 
 
 def _check_resolved(scenarios, dt: float) -> None:
-    f = max((s.runway.max_frequency() for s in scenarios), default=0.0)
+    """Refuse a step that cannot follow the runways' fastest content (MIN_STEPS_PER_CYCLE per cycle)."""
+    f = highest_frequency(scenarios)
     if f * dt * MIN_STEPS_PER_CYCLE > 1:
         raise MrgearError(f"the runway has content up to {f:g} Hz, which a step of dt = {dt:g} s cannot follow "
                           f"(fewer than {MIN_STEPS_PER_CYCLE} steps per cycle): use --dt "
@@ -237,7 +243,7 @@ def simulate(params: ModelParameters, scenario: Scenario, controller: Controller
     return SimulationResult(t, outputs[0].records, [n for n, _ in names], [u for _, u in names], controller.name,
                             scenario.name, {"dt": dt, "solver": "fast (generated core, ETD-RK4)",
                                             "law": controller.settings(structure_mr_names(model)),
-                                            **params.provenance()},
+                                            **controller.provenance(), **params.provenance()},
                             outputs[0].summary, tuple(zip(model.forces, model.force_kinds)))
 
 

@@ -67,3 +67,22 @@ def test_fuzzy_at_rest_is_centroid_of_ze(params, scenario):
 def test_sample_period_must_fit_the_step():
     with pytest.raises(ControllerError, match="not a whole number of steps"):
         FuzzyController(sample_rate=300.0).steps_per_sample(5e-4)
+
+
+def test_a_law_records_the_gains_file_it_was_built_from(tmp_path):
+    """Provenance (issue 17 item 7): the file, the hash of its bytes and the table the law came from."""
+    import hashlib
+
+    from mrgear.sim.controllers import build
+    from mrgear.sim.gains import load_gains
+    from mrgear.sim.parameters import load_parameters
+
+    model = load_parameters(None, "quarter_car").numeric()
+    path = tmp_path / "g.toml"
+    path.write_text("[pid]\n[pid.mr]\nKp = 1.0\nKi = 0.0\nKd = 0.0\nvmax = 5.0\n")
+    gains = load_gains(path, model)
+    pid = build("pid", model, gains).provenance()
+    assert pid == {"gains_file": str(path), "gains_sha256": hashlib.sha256(path.read_bytes()).hexdigest(),
+                   "gains_table": "[pid]"}
+    assert build("skyhook", model, gains).provenance()["gains_table"] is None  # its defaults, from no table
+    assert build("skyhook", model, None).provenance() == {}

@@ -11,6 +11,8 @@ compiled ``command`` (sim.controllers.dispatch) and its
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 from . import constant, force_tracking, fuzzy, groundhook, hybrid, lqr, pid, skyhook
 from .base import CONTROLLED_KINDS, Controller, ControllerError, LawSpec, controlled_forces
 from .constant import ConstantVoltage, Passive, PassiveOn, constant_law, parse_constant
@@ -74,10 +76,15 @@ def build(name: str, model, gains=None, params=None) -> Controller:
         return constant_law(name)
     law = gains.get(entry.name) if gains is not None else None
     if entry is lqr.SPEC:
-        return lqr._build(model, law, params)
-    if entry.name == "pid" and law is None and gains is not None:
-        return _pid_without_gains(model, gains)
-    return entry.build(model, law)
+        controller = lqr._build(model, law, params)
+    elif entry.name == "pid" and law is None and gains is not None:
+        controller = _pid_without_gains(model, gains)
+    else:
+        controller = entry.build(model, law)
+    if gains is not None and gains.source:  # provenance: the file read, its bytes' hash, and the table used
+        controller = replace(controller, gains_file=(str(gains.source), gains.sha256,
+                                                     f"[{entry.name}]" if law is not None else None))
+    return controller
 
 
 def _pid_without_gains(model, gains):

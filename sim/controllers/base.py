@@ -16,7 +16,7 @@ is built from a gains file, what the model must have, help text).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
@@ -56,8 +56,19 @@ class Controller:
 
     sample_rate: float = DEFAULT_SAMPLE_RATE
     v_limit: float = DEFAULT_V_LIMIT
+    #: (path, sha256 of its bytes, the table the law was built from or None: its defaults) of the gains file the
+    #: law was built with; () if none
+    gains_file: tuple = field(default=(), kw_only=True, compare=False)
 
     name = "controller"
+
+    def provenance(self) -> dict:
+        """Where the law's gains came from, for result metadata: the gains file, its content hash and the table
+        used (None: the file has none for this law, which runs on its defaults); {} without a file."""
+        if not self.gains_file:
+            return {}
+        path, sha256, table = self.gains_file
+        return {"gains_file": path, "gains_sha256": sha256, "gains_table": table}
 
     def kernel_kind(self) -> int:
         raise NotImplementedError
