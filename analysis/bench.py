@@ -2,6 +2,8 @@
 
 What it measures, on the model given (``--model``) and a drop model (``--drop-model``):
 
+* the model's derivation: ``mrgear derive`` of its description (a shipped name or
+  ``--model FILE.toml``) in a new process, into an empty directory;
 * the first command on a fresh machine: ``mrgear simulate`` in a new process with
   an empty kernel cache (generation and compilation included), then the same
   command again with that cache warm (the start-up a user waits for every time);
@@ -97,6 +99,19 @@ def first_command(params: ModelParameters, scenario_file: Path | None) -> dict:
     return times
 
 
+def derivation(description: str | Path) -> dict:
+    """Wall time of ``mrgear derive`` of ``description`` (a shipped model's name or a FILE.toml) in a new process,
+    into an empty directory (SymPy's energies, Lagrange's equation, code generation)."""
+    with tempfile.TemporaryDirectory(prefix="mrgear-bench-derive-") as tmp:
+        argv = [sys.executable, "-m", "mrgear.analysis.cli", "--generated", tmp, "derive", str(description)]
+        t0 = time.perf_counter()
+        done = subprocess.run(argv, capture_output=True, text=True)
+        elapsed = time.perf_counter() - t0
+    if done.returncode != 0:
+        raise MrgearError("bench: the timed `mrgear derive` failed: " + " ".join((done.stderr.strip().splitlines() or ["?"])[-1:]))
+    return {"derivation_s": elapsed}
+
+
 def _with_duration(scenario_text: str, duration: float) -> str:
     """A scenario file's text with its [scenario] duration set to ``duration`` s."""
     text, n = re.subn(r"(?m)^duration\s*=.*$", f"duration = {duration!r}", scenario_text, count=1)
@@ -139,12 +154,13 @@ def batch(params: ModelParameters, scenario, runs: int, single: float) -> dict:
             "batch_parallel_efficiency": (single * runs / elapsed) / cores}
 
 
-def drop(model: str, repeats: int, skip_reference: bool) -> dict:
-    """One 1 s drop at 3.05 m/s and 0 V on the core and on the scipy reference (Radau), side by side."""
+def drop(model: str, repeats: int, skip_reference: bool, params_file: Path | None = None) -> dict:
+    """One 1 s drop at 3.05 m/s and 0 V on the core and on the scipy reference (Radau), side by side
+    (``params_file``: the drop model's parameters; default its params/<model>.toml)."""
     from mrgear.sim.drop import DropCase, law, run_drops, setup
     from mrgear.sim.reference import reference_drop
 
-    rig = setup(load_parameters(None, model))
+    rig = setup(load_parameters(params_file, model))
     case = DropCase(3.05)
     laws = [law("passive", rig)]
     result = run_drops(rig, [case], laws, duration=1.0)[0]  # compile (or load the cache) outside the timing
@@ -178,26 +194,39 @@ def tuning(params: ModelParameters, scenario) -> dict:
 
 def measure(params: ModelParameters, batch_runs: int = 200, repeats: int = 20, skip_reference: bool = False,
             tune: bool = False, drop_model: str | None = "droprig_mr", first: bool = True,
-            scenario_file: Path | None = None) -> dict:
-    """Every measurement of this module on ``params``' model, as one dict (names carry their units)."""
+            scenario_file: Path | None = None, description: str | Path | None = None,
+            drop_params: Path | None = None) -> dict:
+    """Every measurement of this module on ``params``' model, as one dict (names carry their units).
+
+    ``description``: what ``mrgear derive`` is given for the model (its shipped name or its FILE.toml), timed
+    with the first command; None: the model's name if it is shipped, else no derivation timing.
+    ``drop_params``: the drop model's parameter file (default: params/<drop_model>.toml).
+    """
     model = params.numeric()
     scenario = load_scenario(scenario_file, model)
     results = {"model": params.model,
                "machine": f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
                           f"Python {platform.python_version()}"}
     if first:
+        if description is None:
+            from mrgear.derive.description import MODELS_DIR
+
+            description = params.model if (MODELS_DIR / f"{params.model}.toml").is_file() else None
+        if description is not None:
+            results |= derivation(description)
         results |= first_command(params, scenario_file)
     results |= single_runs(params, scenario, repeats, skip_reference)
     results |= batch(params, scenario, batch_runs, results["single_run_s"])
     if drop_model:
-        results |= drop(drop_model, repeats, skip_reference)
+        results |= drop(drop_model, repeats, skip_reference, drop_params)
     if tune and controlled_forces(model):
         results |= tuning(params, scenario)
     return results
 
 
 #: (key, what it is, how it is shown) of bench.md, in order
-ROWS = [("first_command_cold_s", "first `mrgear simulate`, empty cache (compilation included)", "{:.1f} s"),
+ROWS = [("derivation_s", "`mrgear derive` of the model's description, new process", "{:.1f} s"),
+        ("first_command_cold_s", "first `mrgear simulate`, empty cache (compilation included)", "{:.1f} s"),
         ("first_command_warm_s", "the same command, cache warm (start-up + run)", "{:.2f} s"),
         ("compile_s", "generation and compilation (the difference)", "{:.1f} s"),
         ("single_run_s", "one run of the scenario, passive", "{:.2f} ms"),

@@ -54,7 +54,7 @@ def cmd_freq(args) -> None:
     tire_weights(params.numeric(), args.tires)  # refuse an unknown selection before any work
     summary = freq_report.run(params, args.out, voltage=args.voltage, amplitude=args.amplitude, fmin=args.fmin,
                               fmax=args.fmax, sine_points=args.points, progress=not args.quiet, tires=args.tires,
-                              sine_duration=args.sine_duration)
+                              sine_duration=args.sine_duration, outputs=args.outputs)
     for a, s, t, p, m in summary["amplitude_study"]:
         print(f"X_g = {a:g} m: {s:.3g} from small-signal, {t:.3g} from structural (position {'-' if p is None else format(p, '.2f')})")
     print(f"wrote {args.out}/")
@@ -134,6 +134,10 @@ def register(sub) -> None:
                    help="which tires the ground moves for the views-vs-stepped-sine comparison: all in phase, or "
                         "the one under a force element (e.g. rear_left) or a runway input (e.g. xg2) alone "
                         "(default: %(default)s)")
+    p.add_argument("--outputs", type=name_list, default=None, metavar="OUT,...",
+                   help="outputs of the views-vs-stepped-sine comparison: coordinates, and COORDINATE_acc for an "
+                        "acceleration (default: the body's heave, pitch and roll, every occupant and the first "
+                        "occupant's acceleration, where the model has them)")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.add_argument("--out", type=Path, default=RESULTS / "freq", help="output directory (default: %(default)s)")
     p.set_defaults(func=cmd_freq)

@@ -124,9 +124,13 @@ def load_case(args):
 
 
 def load_gains(args, model):
+    from mrgear.sim.atomic import note_run
     from mrgear.sim.gains import load_gains as load
 
-    return load(getattr(args, "gains", None), model)
+    gains = load(getattr(args, "gains", None), model)
+    if gains.source:  # provenance in every mrgear.json of the command: the file and its bytes' hash
+        note_run(gains=str(gains.source), gains_sha256=gains.sha256)
+    return gains
 
 
 def build_controllers(names: list[str], model, gains) -> list:
@@ -169,7 +173,8 @@ def cmd_bench(args) -> None:
     params = load_model_params(args)
     bench.run(params, args.out, batch_runs=args.batch_runs, repeats=args.repeats, skip_reference=args.skip_reference,
               tune=args.tune, drop_model=None if args.drop_model == "none" else resolve_model(args.drop_model),
-              first=not args.skip_first_command, scenario_file=args.scenario)
+              first=not args.skip_first_command, scenario_file=args.scenario, description=args.model,
+              drop_params=args.drop_params)
 
 
 def register(sub) -> None:
@@ -210,7 +215,8 @@ def register(sub) -> None:
     add_model_args(p)
     p.add_argument("--scenario", type=Path, default=None, help="scenario TOML (default: scenarios/paper.toml)")
     p.add_argument("--skip-first-command", action="store_true",
-                   help="skip timing `mrgear simulate` in new processes with an empty and a warm cache (~30 s)")
+                   help="skip timing `mrgear derive` of the model and `mrgear simulate` in new processes with an "
+                        "empty and a warm cache (~30 s)")
     p.add_argument("--batch-runs", type=positive_int, default=200, help="runs in the batch (default: %(default)s)")
     p.add_argument("--repeats", type=positive_int, default=20, help="repeats of the single run; best is kept (default: %(default)s)")
     p.add_argument("--skip-reference", action="store_true", help="skip the (slow, ~30 s) scipy reference run")
@@ -218,6 +224,8 @@ def register(sub) -> None:
     p.add_argument("--drop-model", default="droprig_mr", metavar="NAME|none",
                    help="drop model for the 1 s drop timed on the drop kernel and on scipy (default: %(default)s; "
                         "none: skip)")
+    p.add_argument("--drop-params", type=Path, default=None, metavar="FILE",
+                   help="parameter TOML file of the drop model (default: params/<drop model>.toml)")
     p.add_argument("--out", type=Path, default=RESULTS / "bench", help="output directory (default: %(default)s)")
     p.set_defaults(func=cmd_bench)
 
