@@ -27,6 +27,12 @@ from .reference_elements import static_energy, static_force, static_stiffness
 #: Relative weight of the pull towards the starting guess (per unit mass, of the stiffest element).
 REGULARISATION = 1e-10
 MAX_ITERATIONS = 100
+#: Converged when a Newton step moves no coordinate by more than this (relative, m or rad): where lift equals
+#: weight the Hessian's condition number is ~1/REGULARISATION and the gradient's round-off exceeds any tolerance.
+STEP_TOLERANCE = 1e-13
+#: The pull towards the guess may hold this fraction of the largest constant force; more, and the state found is
+#: not an equilibrium on the ground but the regularisation's (lift at or above the weight, an unbalanced moment).
+HELD_TOLERANCE = 1e-6
 
 
 class EquilibriumError(MrgearError, ValueError):
@@ -117,9 +123,18 @@ def solve(params, model, guess: np.ndarray | None = None, tolerance: float = 1e-
                 break
             t *= 0.5
         q = q + t * step
+        if np.max(np.abs(t * step)) <= STEP_TOLERANCE * max(1.0, np.max(np.abs(q))):
+            break  # Newton no longer moves q: the gradient left is the round-off of an ill-conditioned Hessian
     else:
         raise EquilibriumError(f"model '{model.name}': the static equilibrium did not converge in {MAX_ITERATIONS} "
                                "Newton steps")
+    held = np.max(np.abs(eps * mass * (q - anchor)))
+    if held > HELD_TOLERANCE * scale:
+        lift = f" (lift factor {model.lift_factor:g})" if model.lift_factor else ""
+        raise EquilibriumError(f"model '{model.name}': no static state on the ground: its weight less lift{lift} does "
+                               f"not hold it there ({held:.3g} N of it would hang on nothing), so a run cannot start "
+                               "at rest; give a parameter file with less lift, or run it as a drop (`mrgear droptest`, "
+                               "`mrgear touchdown`)")
     return Equilibrium(q, model.S @ q, static_forces(params, model, q), iteration)
 
 
