@@ -83,10 +83,15 @@ class LawFitness(PIDFitness):
 
 def tune_law(params: ModelParameters, scenario: Scenario, template, settings: PSOSettings = PSOSettings(),
              progress: bool = True) -> PSOResult:
-    """PSO over ``template.bounds(nf)`` (skyhook, hybrid, ...): same fitness, same batch evaluation."""
+    """PSO over ``template.bounds(nf)`` (skyhook, hybrid, ...): same fitness, same batch evaluation.
+
+    The template's own gains (the gains file's, or a fuzzy law's sized scales) seed one particle, so the
+    result is never worse than what the tuning started from.
+    """
     fitness = LawFitness(params, scenario, template)
     lower, upper = template.bounds(fitness.nf)
-    return minimize(fitness, lower, upper, settings, progress=progress, label=f"PSO {template.name}")
+    return minimize(fitness, lower, upper, settings, progress=progress, label=f"PSO {template.name}",
+                    initial=np.ravel(template.vector(fitness.nf)))
 
 
 @dataclass
