@@ -231,3 +231,24 @@ def test_derive_is_a_hash_check_when_fresh(tmp_path):
     t0 = time.perf_counter()
     assert generate("aircraft10", tmp_path) == []
     assert time.perf_counter() - t0 < 0.5  # no SymPy derivation: the hash decides
+
+
+def test_the_quick_freshness_check_agrees_with_the_full_one(tmp_path, monkeypatch):
+    """derive.freshness answers "is the generated module current?" without SymPy; it must agree with codegen."""
+    from mrgear.derive import codegen, freshness
+    from mrgear.derive.description import load_model
+
+    assert freshness.GENERATOR_FILES == codegen._GENERATOR_FILES
+    for name in ("quarter_car", "aircraft10"):
+        desc = load_model(name)
+        assert freshness.source_hash_of(desc.source) == codegen.source_hash(desc)
+        assert freshness.current_model_name(name) == name
+    monkeypatch.setenv("MRGEAR_GENERATED_DIR", str(tmp_path / "gen"))
+    model = tmp_path / "mine.toml"
+    model.write_text((Path(__file__).resolve().parent.parent / "derive/models/quarter_car.toml").read_text().replace('"quarter_car"', '"mine"'))
+    assert freshness.current_model_name(model) is None  # not derived yet
+    codegen.generate(model)
+    assert freshness.current_model_name(model) == "mine"
+    model.write_text(model.read_text().replace('label = "body"', 'label = "car body"'))
+    assert freshness.current_model_name(model) is None  # edited since: the full check says why
+    assert freshness.current_model_name(tmp_path / "missing.toml") is None
