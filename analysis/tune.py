@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from mrgear.sim.controllers import PIDHeaviside, build, controlled_forces
+from mrgear.sim.controllers.base import needs_mr
 from mrgear.sim.gains import Gains, LawGains, render_gains
 from mrgear.sim.errors import MrgearError
 from mrgear.sim.parameters import ModelParameters
@@ -31,10 +32,10 @@ def _nan_to_none(value: float):
 
 
 def _require_mr(model) -> None:
-    if not controlled_forces(model):
-        kinds = sorted(set(model.force_kinds))
-        raise MrgearError(f"`mrgear tune` tunes a voltage law, and model '{model.name}' has no MR element (kind "
-                          f"mr_damper or mr_strut) for one to drive; its force elements are {kinds}")
+    reason = needs_mr(model)
+    if reason:
+        raise MrgearError(f"`mrgear tune` tunes a voltage law: {reason}; its force elements are "
+                          f"{sorted(set(model.force_kinds))}")
 
 
 def pid_template(model, gains: Gains) -> PIDHeaviside:

@@ -28,6 +28,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from .controllers import Controller, ControllerError, FuzzyController, build, controlled_forces
+from .controllers.base import needs_mr
 from .controllers.fuzzy import size_from
 from .core import kernel as core
 from .core.inputs import inputs_for
@@ -221,9 +222,9 @@ def default_laws(model) -> list[str]:
 
 def law(name: str, drop: DropSetup, gains=None) -> Controller:
     """A voltage law by name for a drop (sim.controllers.build), sampled at CONTROL_RATE."""
-    if name != "passive" and not controlled_forces(drop.model):
-        raise DropError(f"law '{name}' cannot run on model '{drop.name}': it has no MR element (kind mr_damper or "
-                        "mr_strut) for a voltage to drive; a passive drop is the only one")
+    reason = needs_mr(drop.model) if name != "passive" else None
+    if reason:
+        raise DropError(f"law '{name}' cannot run on model '{drop.name}': {reason}; a passive drop is the only one")
     try:
         built = build(name, drop.model, gains, drop.params)
     except ControllerError as err:
