@@ -175,7 +175,9 @@ def run_touchdown(params, out: Path, sink: float, nose_up_deg: float, roll_deg: 
     if tune is not None:
         tuned, gains = _tune(drop, [sink], tune, cases=[case], duration=min(duration, 0.8))
     runway = None if scenario is None else scenario.runway
-    results = run_drops(drop, [case], [law(name, drop, gains) for name in laws], duration=duration, runway=runway)
+    lift_speed = None if scenario is None else rollout_speed(scenario)
+    results = run_drops(drop, [case], [law(name, drop, gains) for name in laws], duration=duration, runway=runway,
+                        lift_speed=lift_speed)
     roles = dict(zip(drop.coordinates, drop.roles))
     occupants = [c for c, r in roles.items() if r in ("occupant", "seat")]
     angles = [c for c, r in roles.items() if r in ("pitch", "roll")]
@@ -216,7 +218,7 @@ def run_touchdown(params, out: Path, sink: float, nose_up_deg: float, roll_deg: 
         save(fig, tmp / "touchdown.png")
         (tmp / "summary.md").write_text(
             f"# Touchdown of {markdown_code(params.model)}\n\n{sink:g} m/s sink, {nose_up_deg:g} deg nose up, roll {roll_deg:g} "
-            f"deg.\n\n![touchdown](touchdown.png)\n\n"
+            f"deg{_rollout_text(scenario, drop)}.\n\n![touchdown](touchdown.png)\n\n"
             + markdown_table(["controller", "element", "kind", "F max [N]", "stroke max [m]", "bottomed"],
                              [(g[0], g[1], g[2], f"{g[3]:.4g}", f"{g[4]:.4g}", g[5]) for g in gears]) + "\n"
             # one column per law: the summary has a row per quantity (summary.csv has a row per law)
@@ -227,6 +229,22 @@ def run_touchdown(params, out: Path, sink: float, nose_up_deg: float, roll_deg: 
             _write_gains(tmp / "gains.toml", tuned, params.model, "touchdown", tune,
                          f"at {sink:g} m/s, {nose_up_deg:g} deg nose up")
     return rows
+
+
+def rollout_speed(scenario) -> tuple[float, float]:
+    """(speed at touchdown, m/s; acceleration, m/s^2) of a roll-out scenario: the lift follows its square."""
+    return (float(getattr(scenario.runway, "speed", scenario.taxi_speed)),
+            float(getattr(scenario.runway, "acceleration", 0.0)))
+
+
+def _rollout_text(scenario, drop) -> str:
+    if scenario is None:
+        return ""
+    speed, acceleration = rollout_speed(scenario)
+    lift = (f"; the lift factor {drop.model.lift_factor:g} at touchdown follows the square of the speed"
+            if drop.model.lift_factor else "")
+    return (f", then the roll-out on scenario {markdown_code(scenario.name)} from {speed:g} m/s "
+            f"({acceleration:+g} m/s^2){lift}")
 
 
 def _touchdown_figure(results, drop, angles: list[str], occupants: list[str]) -> tuple[list[str], list]:

@@ -318,13 +318,17 @@ SUMMARY_COLUMNS = ("controller", "sink_m_s", "s_max_m", "strut_force_max_N", "ti
 
 def run_drops(drop: DropSetup, cases: list[DropCase], laws: list[Controller], duration: float = 1.0,
               dt: float = DEFAULT_DT, record_rate: float = DEFAULT_RECORD_RATE,
-              z_exponential: bool = True, runway=None) -> list[DropResult]:
+              z_exponential: bool = True, runway=None, lift_speed: tuple[float, float] | None = None
+              ) -> list[DropResult]:
     """Every (case, law) pair on the simulation core, in parallel; results in (case, law) order.
 
     ``runway``: the ground under the tires (a sim.road runway, e.g. a scenario's:
     touchdown followed by roll-out); None is a flat, still platform.  Cases with
-    their own lift factor are set up again with it.  A run whose state stops being
-    finite raises :class:`DropError` naming the time, case, law and state.
+    their own lift factor are set up again with it.  ``lift_speed`` = (speed at
+    touchdown, m/s; acceleration, m/s^2): the lift factor follows the square of
+    the speed from its value at touchdown (None: constant).  A run whose state
+    stops being finite raises :class:`DropError` naming the time, case, law and
+    state.
     """
     for value, what in ((duration, "duration"), (dt, "dt"), (record_rate, "record rate")):
         if not (np.isfinite(value) and value > 0):
@@ -355,7 +359,8 @@ def run_drops(drop: DropSetup, cases: list[DropCase], laws: list[Controller], du
     st = drop.structure
     setups = {c.lift: (drop if c.lift is None else setup(drop.params, c.lift)) for c in cases}
     plants = {lift: core.plant_values(st, this.params) for lift, this in setups.items()}
-    inputs = {lift: inputs_for(runway, st.ng, this.model.lift_factor, dt, n_steps) for lift, this in setups.items()}
+    inputs = {lift: inputs_for(runway, st.ng, this.model.lift_factor, dt, n_steps, lift_speed=lift_speed)
+              for lift, this in setups.items()}
     pairs = [(k, m) for k in range(len(cases)) for m in range(len(laws))]
     x0 = np.array([initial_state(setups[cases[k].lift], cases[k]) for k, _ in pairs])
     rates = {law.steps_per_sample(dt) for law in laws}

@@ -295,3 +295,24 @@ def test_touchdown_tune_writes_gains_that_load_back(tmp_path):
     first = list(csv.DictReader(open(out / "summary.csv")))[0]
     second = list(csv.DictReader(open(again / "summary.csv")))[0]
     assert float(first["load_factor"]) == pytest.approx(float(second["load_factor"]), rel=1e-9)
+
+
+def test_lift_that_follows_the_speed_moves_the_centre_of_mass_as_its_closed_form():
+    """Lift factor L(t) = L0 (V(t)/V0)^2 with V = V0 + a t (issue 21 part 1): in free flight the rig's centre of
+    mass accelerates at g (L(t) - 1) whatever its strut does, so z_cm(t) = z_cm(0) + g (c t^3 / 3 + c^2 t^4 / 12)
+    for L0 = 1 and c = a / V0.  RK4 integrates that quartic exactly: the match is to round-off."""
+    from mrgear.sim.drop import DropCase, law, run_drops, setup
+    from mrgear.sim.parameters import load_parameters
+
+    params = load_parameters(None, "droprig")
+    drop = setup(params, 1.0)
+    v0, a = 60.0, -6.0
+    # from 0.25 m up the tire meets the ground at about 0.92 s: free flight before 0.85 s (0.20 m down)
+    [r] = run_drops(drop, [DropCase(0.0, clearance=0.25)], [law("passive", drop)], duration=1.0, lift_speed=(v0, a))
+    m1, m2, g = (params.values[k] for k in ("m1", "m2", "g"))
+    zc = (m1 * r["z1"] + m2 * r["z2"]) / (m1 + m2)
+    c = a / v0
+    expected = zc[0] + g * (c * r.t ** 3 / 3 + c * c * r.t ** 4 / 12)
+    free = r.t < 0.85
+    assert np.max(np.abs(zc - expected)[free]) < 1e-9
+    assert np.max(np.abs(zc - zc[0])[free]) > 0.19  # the schedule acted: constant lift would not move it

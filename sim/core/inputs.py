@@ -69,6 +69,20 @@ def constant_lift(factor: float) -> Callable[[np.ndarray], tuple[np.ndarray, np.
     return lambda t: (np.full(len(t), float(factor)), np.zeros(len(t)))
 
 
+def lift_following_speed(factor: float, speed: float, acceleration: float
+                         ) -> Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]:
+    """A lift factor proportional to the square of the speed ``V(t) = speed + acceleration t`` (m/s, m/s^2):
+    ``factor`` at t = 0, ``factor (V(t) / speed)^2`` after (lift follows the dynamic pressure)."""
+    if not speed > 0:
+        raise ValueError(f"speed {speed!r}: lift that follows the speed needs a positive speed at t = 0")
+
+    def lift(t):
+        v = np.maximum(speed + acceleration * np.asarray(t, float), 0.0)
+        return factor * (v / speed) ** 2, np.where(v > 0, 2.0 * factor * v * acceleration / speed ** 2, 0.0)
+
+    return lift
+
+
 def sample(channels: Channels, dt: float, n_steps: int, split_breakpoints: bool = True) -> Inputs:
     """The kernel's :class:`~sim.core.kernel.Inputs` of ``channels`` over ``n_steps`` steps of ``dt``."""
     t = np.arange(2 * n_steps + 1) * (0.5 * dt)
@@ -114,6 +128,9 @@ def sample(channels: Channels, dt: float, n_steps: int, split_breakpoints: bool 
 
 
 def inputs_for(runway, inputs: int, lift: float, dt: float, n_steps: int,
-               split_breakpoints: bool = True, schedule: Sequence | None = None) -> Inputs:
-    """Shorthand: a runway (or None) and a constant lift factor, sampled for the kernel."""
-    return sample(RunwayAndLift(runway, inputs, constant_lift(lift)), dt, n_steps, split_breakpoints)
+               split_breakpoints: bool = True, schedule: Sequence | None = None,
+               lift_speed: tuple[float, float] | None = None) -> Inputs:
+    """Shorthand: a runway (or None) and a lift factor, sampled for the kernel; constant, or with ``lift_speed``
+    = (speed at t = 0 in m/s, acceleration in m/s^2) following the square of the speed from ``lift`` at t = 0."""
+    schedule_of_lift = constant_lift(lift) if lift_speed is None else lift_following_speed(lift, *lift_speed)
+    return sample(RunwayAndLift(runway, inputs, schedule_of_lift), dt, n_steps, split_breakpoints)
