@@ -572,12 +572,3 @@ def start_case(args, params):
     drop = D.setup(params, args.lift)
     return D.DropCase(args.sink, pitch=D.nose_up_pitch(drop, args.nose_up), roll=float(np.radians(args.roll)),
                       lift=args.lift, clearance=args.clearance)
-
-
-def run(args, params) -> Path:
-    """`mrgear fmu`: build the FMU the options describe; return its path."""
-    from .cli_sim import RESULTS
-
-    out = args.out if args.out is not None else RESULTS / f"{params.model}.fmu"
-    description = args.model if str(args.model).endswith(".toml") else None
-    return build_fmu(params, out, cosim=args.cosim, description=description, start=start_case(args, params))

@@ -519,45 +519,20 @@ def _summary(spec, params, rows, header, table, reference, sensitivity) -> str:
     return "\n".join(lines) + "\n"
 
 
-# ------------------------------------------------------------------ command line
+def validate(drops: str | Path | None = None, out: str | Path = Path("results/validate"), reference: bool = True,
+             sensitivity: bool = True, dt: float = VALIDATION_DT) -> dict:
+    """Load a drops file and its model, run :func:`run_validation` into ``out``; return its result.
 
-def cmd_validate(args) -> None:
-    """`mrgear validate`: run a drops file and print its table."""
+    The run's metadata (``mrgear.json``) records the parameters' provenance and the drops file.
+    """
     from mrgear.sim.atomic import note_run
-    from mrgear.sim.parameters import load_parameters as load
 
-    from .cli_sim import resolve_model
+    from .checks import resolve_model
 
-    spec = load_drops(args.drops)
+    spec = load_drops(drops)
     try:
-        params = load(spec.params, resolve_model(spec.model))
+        params = load_parameters(spec.params, resolve_model(spec.model))
     except ParameterError as err:
         raise ValidationError(str(err)) from None
     note_run(**params.provenance(), drops=spec.source)
-    result = run_validation(spec, args.out, reference=not args.skip_reference, sensitivity=not args.skip_sensitivity,
-                            dt=args.dt)
-    for row in result["rows"]:
-        ref = "" if row["stroke_reference_m"] == "" else (
-            f", reference {row['stroke_reference_m'] * 100:.3f} cm ({row['reference_pointwise_rel_diff']:.1e})")
-        bound = "" if row["acceleration_bound_g"] == "" else f" (bound {row['acceleration_bound_g']:g} g)"
-        print(f"{row['sink_m_s']:6.4f} m/s: stroke {row['stroke_m'] * 100:.2f} cm, measured "
-              f"{row['stroke_measured_m'] * 100:.2f} cm ({row['deviation']:+.1%}), peak |a| "
-              f"{row['acceleration_peak_g']:.2f} g{bound}{ref}")
-    print(f"wrote {args.out}/")
-
-
-def register(sub) -> None:
-    """Add `mrgear validate` to the command line's subparsers."""
-    from .cli_sim import RESULTS, positive_float
-
-    p = sub.add_parser("validate", help="a gear model's drops beside published drop-test measurements",
-                       description="Run the drops of a drops file (default: NASA TM X-3561's level drops) on the "
-                                   "simulation core and the reference solver, with every assumed value over its "
-                                   "range; writes validation.csv, sensitivity.csv, figures and summary.md.")
-    p.add_argument("--drops", type=Path, default=None, metavar="FILE",
-                   help=f"drops file (default: {display_path(DEFAULT_DROPS)})")
-    p.add_argument("--skip-reference", action="store_true", help="skip the reference solver (about 5 s a drop)")
-    p.add_argument("--skip-sensitivity", action="store_true", help="skip the sensitivity sweep")
-    p.add_argument("--dt", type=positive_float, default=VALIDATION_DT, help="integrator step, s (default: %(default)s)")
-    p.add_argument("--out", type=Path, default=RESULTS / "validate", help="output directory (default: %(default)s)")
-    p.set_defaults(func=cmd_validate)
+    return run_validation(spec, Path(out), reference=reference, sensitivity=sensitivity, dt=dt)

@@ -442,7 +442,9 @@ class Model:
         controller : str or Controller, optional
             The voltage law (see :meth:`controller`; default ``"passive"``, 0 V).
         dt : float, optional
-            Integrator step, s (default 5e-4).
+            Integrator step of the fast solver, s (default: 1e-3, halved until the runway's
+            fastest content has 8 steps per cycle, as ``mrgear simulate``; the reference
+            solver chooses its own steps and refuses one).
         solver : {"fast", "reference"}
             The compiled kernel, or scipy's ``solve_ivp`` Radau (constant voltages only).
         duration : float, optional
@@ -474,9 +476,9 @@ class Model:
         ...
         mrgear.sim.errors.MrgearError: dt -1: expected a positive number
         """
-        from mrgear.sim.simulate import DEFAULT_DT, simulate
+        from mrgear.sim.simulate import simulate
 
-        dt = DEFAULT_DT if dt is None else checks.positive(dt, "dt")
+        dt = None if dt is None else checks.positive(dt, "dt")
         if solver not in ("fast", "reference"):
             raise MrgearError(f"solver {solver!r}: one of fast, reference")
         law = self.controller(controller)
@@ -854,3 +856,295 @@ class Model:
             clearance=checks.nonnegative(clearance, "clearance"))
         start = start_case(options, self.params)
         return _described(build_fmu, self.params, Path(out), cosim=cosim, description=self.description, start=start)
+
+    # ------------------------------------------------------------------ the commands' directories
+    #
+    # What each `mrgear` command writes, as one call: the command parses its
+    # options and calls these.  Each writes its directory atomically (a failed
+    # run leaves the earlier results as they were) and returns what it printed
+    # its lines from.
+
+    def compare(self, out: str | Path, scenario=None, controllers: Sequence[str] = ("passive", "pid", "fuzzy")) -> dict:
+        """Run several voltage laws on one scenario and write ``out/`` (``mrgear compare``).
+
+        Parameters
+        ----------
+        out : str or Path
+            Output directory: a figure and CSV per shown coordinate, voltages, forces,
+            runway, ``metrics.csv`` (and the paper's claims for the paper's model).
+        scenario : str, Path or Scenario, optional
+            The runway (see :meth:`scenario`; default ``"paper"``).
+        controllers : sequence of str
+            The laws (see :meth:`controller`), none twice.
+
+        Returns
+        -------
+        dict
+            ``claims`` (the paper's claims checked, empty for another model), ``metrics``
+            (the rows of ``metrics.csv``) and ``figures`` (their file stems).
+        """
+        from mrgear.analysis import compare
+
+        laws = checks.build_controllers(controllers, self.numeric, self.gains)
+        return compare.run(self.params, self.scenario(scenario), laws, Path(out))
+
+    def tune_report(self, out: str | Path, scenario=None, law: str = "pid", particles: int = 30,
+                    iterations: int = 50, seed: int = 0, with_de: bool = True, progress: bool = False) -> dict:
+        """Tune a law's gains by PSO and write ``out/`` with ``gains.toml`` and ``tune.md`` (``mrgear tune``).
+
+        Parameters
+        ----------
+        out : str or Path
+            Output directory.
+        scenario : str, Path or Scenario, optional
+            The runway (default ``"paper"``).
+        law : {"pid", "fuzzy", "skyhook-continuous", "hybrid", "lqr"}
+            The law to tune.
+        particles, iterations, seed : int
+            The swarm's size (>= 2), iterations (>= 1) and random seed (>= 0).
+        with_de : bool
+            For ``pid``: also the differential-evolution baseline.
+        progress : bool
+            Show progress bars.
+
+        Returns
+        -------
+        dict
+            The tuning's summary: ``best_fitness``, ``elapsed_s`` and, for ``pid``,
+            ``pso_best_fitness``, ``reference_fitness``, ``de_best_fitness``, ``best_by``.
+        """
+        from mrgear.analysis import tune
+        from mrgear.sim.pso import PSOSettings
+
+        settings = PSOSettings(particles=checks.whole(particles, "particles", 2),
+                               iterations=checks.whole(iterations, "iterations", 1),
+                               seed=checks.whole(seed, "seed", 0))
+        found = self.scenario(scenario)
+        if law != "pid":
+            return tune.run_law(self.params, found, law, settings, Path(out), self.gains, progress=progress)
+        return tune.run(self.params, found, settings, Path(out), self.gains, with_de=with_de, progress=progress)
+
+    def freq_report(self, out: str | Path, voltage: float = 0.0, amplitude: float = 0.005, fmin: float = 0.2,
+                    fmax: float = 25.0, points: int = 28, tires: str = "all", sine_duration: float = 60.0,
+                    progress: bool = False) -> dict:
+        """Linear views against the nonlinear stepped-sine response, written to ``out/`` (``mrgear freq``).
+
+        Parameters
+        ----------
+        out : str or Path
+            Output directory.
+        voltage : float
+            MR voltage, V, in [0, 5].
+        amplitude : float
+            Ground amplitude of the stepped sine, m.
+        fmin, fmax : float
+            Frequency band, Hz, 0 < fmin < fmax.
+        points : int
+            Stepped-sine frequencies.
+        tires : str
+            ``"all"``, a runway input or a force element (the tire under it) alone.
+        sine_duration : float
+            Length of each stepped-sine run, s, at least 3.
+        progress : bool
+            Show progress bars.
+
+        Returns
+        -------
+        dict
+            The summary; ``amplitude_study`` holds per amplitude (m) the small-signal and
+            structural estimates and the stepped sine's position between them.
+        """
+        from mrgear.analysis import freq_report
+        from mrgear.analysis.stepped_sine import tire_weights
+
+        checks.band(fmin, fmax)
+        checks.voltage(checks.finite(voltage, "voltage"), "voltage")
+        tire_weights(self.numeric, tires)  # refuse an unknown selection before any work
+        return freq_report.run(self.params, Path(out), voltage=voltage, amplitude=amplitude, fmin=fmin, fmax=fmax,
+                               sine_points=points, progress=progress, tires=tires, sine_duration=sine_duration)
+
+    def sweep(self, out: str | Path, controllers: Sequence[str] = ("passive", "pid", "fuzzy", "skyhook", "hybrid"),
+              speeds: Sequence[float] = (5.0, 10.0, 20.0), runway_classes: Sequence[str] = ("A", "B", "C"),
+              seeds: int = 2, vary: Sequence[str] = (), duration: float = 8.0, scheduler: str | None = None,
+              progress: bool = False, names: tuple[str, str] = ("speeds", "vary")) -> list[dict]:
+        """Ride-comfort sweep: laws x speeds x ISO 8608 runways x realisations, into ``out/`` (``mrgear sweep``).
+
+        Resumable: the runs already in ``out``'s ledger are not run again.
+
+        Parameters
+        ----------
+        out : str or Path
+            Output directory.
+        controllers : sequence of str
+            The laws, none twice.
+        speeds : sequence of float
+            Taxi speeds, m/s, each > 0.
+        runway_classes : sequence of str
+            ISO 8608 classes A-H.
+        seeds : int
+            Runway realisations per case.
+        vary : sequence of str
+            Parameter variations ``"NAME=F1,F2"``: also run with NAME multiplied by each factor.
+        duration : float
+            Seconds per run.
+        scheduler : str, optional
+            A Dask scheduler address (default: run locally on all cores).
+        progress : bool
+            Show a progress bar.
+        names : (str, str)
+            How the caller spells ``speeds`` and ``vary`` in its error messages.
+
+        Returns
+        -------
+        list of dict
+            One row per run.
+        """
+        from mrgear.analysis import sweep
+
+        controllers = [controllers] if isinstance(controllers, str) else list(controllers)
+        checks.build_controllers(controllers, self.numeric, self.gains)  # fail early on a bad name or missing gains
+        classes = checks.runway_classes(runway_classes)
+        checks.speeds(speeds, names[0])
+        variations = checks.variations(self.params, vary, names[1])
+        return sweep.run(Path(out), self.params, controllers, speeds, classes, seeds, variations, duration,
+                         self.gains, scheduler, progress=progress)
+
+    def droptest(self, out: str | Path, sink: Sequence[float] = (3.05, 3.66), controllers: Sequence[str] | None = None,
+                 lift: float | None = None, duration: float = 1.0, dt: float | None = None, tune: dict | None = None,
+                 clearance: float = 0.0) -> list[dict]:
+        """Drop tests at each sink speed with each law, written to ``out/`` (``mrgear droptest``).
+
+        Parameters
+        ----------
+        out : str or Path
+            Output directory: time histories, load-stroke curves, ``summary.csv``.
+        sink, controllers, lift, duration, dt, clearance
+            As :meth:`drop`.
+        tune : dict, optional
+            ``{"particles", "iterations", "seed"}``: first tune the force-tracking law by
+            PSO on these sink speeds and write ``gains.toml``.
+
+        Returns
+        -------
+        list of dict
+            The summary row of each drop (sim.drop.SUMMARY_COLUMNS).
+        """
+        from mrgear.analysis import droptest
+        from mrgear.sim import drop as D
+
+        laws = D.default_laws(self.numeric) if controllers is None else list(controllers)
+        dt = D.DEFAULT_DT if dt is None else checks.positive(dt, "dt")
+        return droptest.run_droptest(self.params, Path(out), checks.numbers(sink, "sink"), laws, self.gains,
+                                     lift=lift, duration=duration, dt=dt, tune=tune, clearance=clearance)
+
+    def touchdown_report(self, out: str | Path, sink: float = 3.05, nose_up: float = 6.0, roll: float = 0.0,
+                         controllers: Sequence[str] | None = None, lift: float | None = None, duration: float = 1.0,
+                         clearance: float = 0.0, tune: dict | None = None, scenario=None) -> list[dict]:
+        """A landing impact with each law, written to ``out/`` (``mrgear touchdown``).
+
+        Parameters
+        ----------
+        out : str or Path
+            Output directory: gear loads, attitude, occupant accelerations, histories.
+        sink, nose_up, roll, controllers, lift, duration, clearance
+            As :meth:`touchdown`.
+        tune : dict, optional
+            ``{"particles", "iterations", "seed"}``: first tune the force-tracking law on this touchdown.
+        scenario : Scenario, optional
+            Its runway lies under the tires: the touchdown followed by the roll-out (default: flat ground).
+
+        Returns
+        -------
+        list of dict
+            One summary row per law.
+        """
+        from mrgear.analysis import droptest
+        from mrgear.sim import drop as D
+
+        laws = D.default_laws(self.numeric) if controllers is None else list(controllers)
+        return droptest.run_touchdown(self.params, Path(out), sink, nose_up, roll, laws, self.gains, lift=lift,
+                                      duration=duration, clearance=clearance, tune=tune, scenario=scenario)
+
+    def bench(self, batch_runs: int = 200, repeats: int = 20, skip_reference: bool = False, tune: bool = False,
+              drop_model: str | None = "droprig_mr", first: bool = True, scenario: str | Path | None = None) -> dict:
+        """Time the simulation core and its agreement with scipy Radau (what ``mrgear bench`` measures).
+
+        Nothing is written; ``mrgear.analysis.bench.write(results, out)`` writes ``bench.md`` and ``bench.json``.
+
+        Parameters
+        ----------
+        batch_runs : int
+            Runs in the parallel batch.
+        repeats : int
+            Repeats of the single run; the best is kept.
+        skip_reference : bool
+            Skip the scipy reference run.
+        tune : bool
+            Also time a 30 x 50 PSO tuning of the PID gains.
+        drop_model : str, optional
+            The drop model of the timed 1 s drop (None: no drop).
+        first : bool
+            Time ``mrgear simulate`` in new processes, with an empty and a warm kernel cache.
+        scenario : str or Path, optional
+            Scenario TOML (default: scenarios/paper.toml).
+
+        Returns
+        -------
+        dict
+            Every measurement, its unit in its name (``..._s``, ``..._rel``).
+        """
+        from mrgear.analysis import bench
+
+        return bench.measure(self.params, batch_runs=batch_runs, repeats=repeats, skip_reference=skip_reference,
+                             tune=tune, drop_model=drop_model, first=first,
+                             scenario_file=None if scenario is None else Path(scenario))
+
+
+def validate(drops: str | Path | None = None, out: str | Path = "results/validate", reference: bool = True,
+             sensitivity: bool = True, dt: float | None = None) -> dict:
+    """A gear model's drops beside published drop-test measurements, written to ``out/`` (``mrgear validate``).
+
+    Parameters
+    ----------
+    drops : str or Path, optional
+        A drops file (default: NASA TM X-3561's level drops, ``scenarios/tm_x_3561_drops.toml``).
+    out : str or Path
+        Output directory: ``validation.csv``, ``sensitivity.csv``, figures, ``summary.md``.
+    reference : bool
+        Also the reference solver (about 5 s a drop).
+    sensitivity : bool
+        Also the sweep of every assumed value over its range.
+    dt : float, optional
+        Integrator step, s (default 5e-5).
+
+    Returns
+    -------
+    dict
+        ``rows``: per drop, the stroke beside the measured one and the peak acceleration.
+    """
+    from mrgear.analysis import validation
+
+    dt = validation.VALIDATION_DT if dt is None else checks.positive(dt, "dt")
+    return validation.validate(drops, Path(out), reference=reference, sensitivity=sensitivity, dt=dt)
+
+
+def report(results: str | Path = "results") -> Path:
+    """Assemble ``results/REPORT.md`` from the results present (``mrgear report``); return its path."""
+    from mrgear.analysis import report as assemble
+
+    return assemble.write(results)
+
+
+def reproduce(out: str | Path = "results", quick: bool = False) -> None:
+    """The whole paper reproduction into ``out`` (``mrgear reproduce``, what ``make reproduce`` runs).
+
+    Parameters
+    ----------
+    out : str or Path
+        Results directory.
+    quick : bool
+        Smaller tuning and sweep budgets (for a fast look).
+    """
+    from mrgear.analysis import reproduce as recipe
+
+    recipe.run(Path(out), quick=quick)

@@ -263,7 +263,7 @@ def _toml_string(text: str) -> str:
 # ------------------------------------------------------------------ touchdown start (issue 17, item 10)
 
 def _fmu_parser():
-    from mrgear.analysis.cli_sim import add_model_args
+    from mrgear.analysis.cli.options import add_model_args
 
     parser = argparse.ArgumentParser(prog="mrgear fmu")
     add_model_args(parser)
@@ -272,12 +272,13 @@ def _fmu_parser():
 
 
 def test_sink_starts_a_drop_fmu_at_droptest_s_initial_state(tmp_path):
-    from mrgear.analysis.cli_sim import load_model_params
+    from mrgear.analysis.cli.export import cmd_fmu
     from mrgear.sim import drop as D
 
     args = _fmu_parser().parse_args(["--model", "aircraft10_touchdown", "--sink", "3.05", "--nose-up", "6",
                                      "--out", str(tmp_path / "td.fmu")])
-    path = F.run(args, load_model_params(args))
+    cmd_fmu(args)
+    path = tmp_path / "td.fmu"
     starts = {v.name: float(v.start) for v in fmpy.read_model_description(str(path)).modelVariables
               if v.start is not None}
     params = load_parameters(None, "aircraft10_touchdown")
@@ -292,8 +293,10 @@ def test_sink_starts_a_drop_fmu_at_droptest_s_initial_state(tmp_path):
 
 def test_attitude_without_sink_is_refused(tmp_path):
     args = _fmu_parser().parse_args(["--model", "droprig_mr", "--nose-up", "3", "--out", str(tmp_path / "d.fmu")])
+    from mrgear.analysis.cli.export import cmd_fmu
+
     with pytest.raises(F.FMUError, match="give --sink"):
-        F.run(args, load_parameters(None, "droprig_mr"))
+        cmd_fmu(args)
     with pytest.raises(F.FMUError, match="needs a drop model"):
         F.build_fmu(load_parameters(None, "quarter_car"), tmp_path / "q.fmu", start=__import__(
             "mrgear.sim.drop", fromlist=["DropCase"]).DropCase(3.05))
@@ -301,7 +304,7 @@ def test_attitude_without_sink_is_refused(tmp_path):
 
 @pytest.mark.skipif("--sink" not in subprocess.run([sys.executable, "-m", "mrgear.analysis.cli", "fmu", "--help"],
                                                    capture_output=True, text=True).stdout,
-                    reason="analysis/cli_sim.py does not yet register analysis.fmu.add_arguments (see the fmu branch)")
+                    reason="analysis/cli/export.py does not yet register analysis.fmu.add_arguments (see the fmu branch)")
 def test_mrgear_fmu_sink_on_the_command_line(tmp_path):
     assert main(["fmu", "--model", "droprig_mr", "--sink", "3.05", "--out", str(tmp_path / "d.fmu")]) == 0
     md = fmpy.read_model_description(str(tmp_path / "d.fmu"))

@@ -43,7 +43,11 @@ def _edges(name: str, path: Path, known: set[str]) -> set[str]:
                 anchor = package.split(".")
                 anchor = anchor[:len(anchor) - node.level + 1]
                 base = ".".join(anchor + ([base] if base else []))
-            targets.add(base)
+            submodules = {f"{base}.{a.name}" for a in node.names} & known
+            if not (len(submodules) == len(node.names) and name.startswith(base + ".")):
+                # `from <ancestor package> import <submodules>` needs no more of the ancestor than Python has
+                # initialised before this module runs: only the submodules are edges
+                targets.add(base)
             targets |= {f"{base}.{a.name}" for a in node.names}
     return {t for t in targets if t in known and t != name}
 
@@ -62,6 +66,17 @@ def test_the_import_graph_has_no_cycle():
     assert g.number_of_edges() > 50  # the reader found the imports (a broken one would find none)
     cycles = list(nx.simple_cycles(g))
     assert not cycles, f"import cycles: {cycles[:5]}"
+
+
+def test_the_command_line_package_is_read():
+    """The reader sees the CLI package: main registers every group, each group uses the shared options."""
+    g = graph()
+    groups = ("model", "ride", "touchdown", "export", "bench", "paper")
+    for group in groups:
+        assert g.has_edge("mrgear.analysis.cli.main", f"mrgear.analysis.cli.{group}"), group
+        assert g.has_edge(f"mrgear.analysis.cli.{group}", "mrgear.analysis.cli.options"), group
+    assert not any(b == "mrgear.analysis.cli.main" for a, b in g.edges if a != "mrgear.analysis.cli"
+                   and not a.endswith("__main__"))  # no group reaches back into main
 
 
 def test_data_flows_one_way_derive_generated_sim_analysis():

@@ -1,21 +1,31 @@
-"""Controller-side subcommands of `mrgear`: compare, tune, freq, sweep, report, reproduce."""
+"""`mrgear simulate`, `compare`, `tune`, `freq`, `sweep`: the aircraft rolling on a runway, and its ride."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-from .cli_sim import (RESULTS, at_least_two, add_model_args, build_controllers, load_case, load_gains, load_model_params, name_list,
-                      nonnegative_int, parse_floats, positive_float, positive_int)
+from .options import (RESULTS, add_model_args, add_output_args, at_least_two, load, name_list, nonnegative_int,
+                      parse_floats, positive_float, positive_int)
 
 TUNABLE = ["pid", "fuzzy", "skyhook-continuous", "hybrid", "lqr"]
+LAWS = ("passive, constant:V, pid, fuzzy, skyhook, skyhook-continuous, groundhook, hybrid, lqr, passive-on")
+
+
+def cmd_simulate(args) -> None:
+    model = load(args)
+    scenario = model.scenario(args.scenario)
+    controller = model.controller(args.controller)
+    result = model.simulate(scenario, controller, dt=args.dt, solver=args.solver)
+    result.save(args.out)
+    m = result.metrics()
+    for name in model.numeric.roles.fitness:
+        print(f"{name + '_acc':12s} rms {m[name + '_acc']['rms']:.4g}  peak {m[name + '_acc']['peak']:.4g}")
+    print(f"wrote {args.out}/signals.csv, metrics.json")
 
 
 def cmd_compare(args) -> None:
-    from . import compare
-
-    params, model, scenario = load_case(args)
-    controllers = build_controllers(args.controllers, model, load_gains(args, model))
-    summary = compare.run(params, scenario, controllers, args.out)
+    model = load(args)
+    summary = model.compare(args.out, model.scenario(args.scenario), args.controllers)
     if summary["claims"]:
         agree = sum(c["agree"] == "yes" for c in summary["claims"])
         print(f"{agree} of {len(summary['claims'])} of the paper's claims hold")
@@ -23,19 +33,14 @@ def cmd_compare(args) -> None:
 
 
 def cmd_tune(args) -> None:
-    from mrgear.sim.pso import PSOSettings
-
-    from . import tune
-
-    params, model, scenario = load_case(args)
-    settings = PSOSettings(particles=args.particles, iterations=args.iterations, seed=args.seed)
-    gains = load_gains(args, model)
+    model = load(args)
+    scenario = model.scenario(args.scenario)
     out = args.out if args.out is not None else RESULTS / ("tune" if args.law == "pid" else f"tune-{args.law}")
+    s = model.tune_report(out, scenario, args.law, particles=args.particles, iterations=args.iterations,
+                          seed=args.seed, with_de=not args.no_de, progress=not args.quiet)
     if args.law != "pid":
-        s = tune.run_law(params, scenario, args.law, settings, out, gains, progress=not args.quiet)
         print(f"PSO J = {s['best_fitness']:.4f} for {args.law} in {s['elapsed_s']:.1f} s; wrote {out}/ (gains.toml)")
         return
-    s = tune.run(params, scenario, settings, out, gains, with_de=not args.no_de, progress=not args.quiet)
     ref = f"{s['reference_fitness']:.4f}" if s["reference_fitness"] is not None else "none"
     de = f"{s['de_best_fitness']:.4f}" if s["de_best_fitness"] is not None else "skipped"
     print(f"PSO J = {s['pso_best_fitness']:.4f} (gains file: {ref}, DE: {de}) in {s['elapsed_s']:.1f} s; "
@@ -43,61 +48,53 @@ def cmd_tune(args) -> None:
 
 
 def cmd_freq(args) -> None:
-    from . import freq_report
-
-    from . import checks
+    from .. import checks
 
     checks.band(args.fmin, args.fmax, ("--fmin", "--fmax"))
     checks.voltage(args.voltage, "--voltage")
-    params = load_model_params(args)
-    from .stepped_sine import tire_weights
-    tire_weights(params.numeric(), args.tires)  # refuse an unknown selection before any work
-    summary = freq_report.run(params, args.out, voltage=args.voltage, amplitude=args.amplitude, fmin=args.fmin,
-                              fmax=args.fmax, sine_points=args.points, progress=not args.quiet, tires=args.tires,
-                              sine_duration=args.sine_duration)
+    model = load(args)
+    summary = model.freq_report(args.out, voltage=args.voltage, amplitude=args.amplitude, fmin=args.fmin,
+                                fmax=args.fmax, points=args.points, tires=args.tires,
+                                sine_duration=args.sine_duration, progress=not args.quiet)
     for a, s, t, p, m in summary["amplitude_study"]:
         print(f"X_g = {a:g} m: {s:.3g} from small-signal, {t:.3g} from structural (position {'-' if p is None else format(p, '.2f')})")
     print(f"wrote {args.out}/")
 
 
 def cmd_sweep(args) -> None:
-    from . import checks, sweep
-
-    params = load_model_params(args)
-    model = params.numeric()
-    gains = load_gains(args, model)  # read once: every run of the sweep uses this copy
-    build_controllers(args.controllers, model, gains)  # fail early on a bad name or missing gains
-    classes = checks.runway_classes(args.runway_classes)
-    checks.speeds(args.speeds, "--speeds")
-    variations = checks.variations(params, args.vary, "--vary")
-    rows = sweep.run(args.out, params, args.controllers, args.speeds, classes, args.seeds, variations, args.duration,
-                     gains, args.scheduler, progress=not args.quiet)
+    model = load(args)
+    rows = model.sweep(args.out, args.controllers, args.speeds, args.runway_classes, args.seeds, args.vary,
+                       args.duration, scheduler=args.scheduler, progress=not args.quiet,
+                       names=("--speeds", "--vary"))
     print(f"{len(rows)} runs; wrote {args.out}/")
 
 
-def cmd_report(args) -> None:
-    from . import report
-
-    path = report.write(args.out)
-    print(f"wrote {path}")
-
-
-def cmd_reproduce(args) -> None:
-    from . import reproduce
-
-    reproduce.run(args.out, quick=args.quick)
-
-
 def register(sub) -> None:
-    p = sub.add_parser("compare", help="several voltage laws on a scenario (the paper's Figs 9-10, 12-19, 21-23)",
+    """Add simulate, compare, tune, freq and sweep to the subparsers ``sub``."""
+    from mrgear.sim.simulate import DEFAULT_DT
+
+    p = sub.add_parser("simulate", help="one nonlinear taxi run; signals CSV + metrics.json",
+                       description="Simulate a model on a runway scenario with one voltage law.")
+    add_model_args(p, gains=True)
+    p.add_argument("--scenario", type=Path, default=None, help="scenario TOML (default: scenarios/paper.toml)")
+    p.add_argument("--controller", default="passive", help=f"{LAWS} (default: %(default)s)")
+    p.add_argument("--dt", type=positive_float, default=None,
+                   help=f"integrator step of the fast solver, s (default: {DEFAULT_DT:g}, halved until the "
+                        "runway's fastest content has 8 steps per cycle)")
+    p.add_argument("--solver", choices=["fast", "reference"], default="fast",
+                   help="fast: compiled kernel; reference: scipy solve_ivp Radau (constant voltages only)")
+    p.add_argument("--out", type=Path, default=RESULTS / "run", help="output directory (default: %(default)s)")
+    p.set_defaults(func=cmd_simulate)
+
+    p = sub.add_parser("compare", help="several voltage laws on a scenario: a figure per shown coordinate, "
+                                       "voltages, forces, metrics",
                        description="Run several voltage laws on one scenario; write a figure and CSV per shown "
                                    "coordinate, voltages, forces, runway, metrics.csv (and the paper's claims table "
                                    "for the paper's model).")
     add_model_args(p, gains=True)
     p.add_argument("--scenario", type=Path, default=None, help="scenario TOML (default: scenarios/paper.toml)")
     p.add_argument("--controllers", type=name_list, default=["passive", "pid", "fuzzy"],
-                   help="comma-separated laws: passive, constant:V, pid, fuzzy, skyhook, skyhook-continuous, "
-                        "groundhook, hybrid, lqr, passive-on (default: passive,pid,fuzzy)")
+                   help=f"comma-separated laws: {LAWS} (default: passive,pid,fuzzy)")
     p.add_argument("--out", type=Path, default=RESULTS / "compare", help="output directory (default: %(default)s)")
     p.set_defaults(func=cmd_compare)
 
@@ -113,12 +110,12 @@ def register(sub) -> None:
     p.add_argument("--law", default="pid", choices=TUNABLE,
                    help="which law's gains to tune (default: %(default)s; the DE baseline runs for pid)")
     p.add_argument("--no-de", action="store_true", help="skip the differential-evolution baseline")
-    p.add_argument("--quiet", action="store_true", help="no progress bars")
+    add_output_args(p, "no progress bars; only warnings and errors on stderr")
     p.add_argument("--out", type=Path, default=None,
                    help="output directory (default: results/tune, or results/tune-<law> for another law)")
     p.set_defaults(func=cmd_tune)
 
-    p = sub.add_parser("freq", help="frequency responses: Fig. 20, linear views vs stepped sine, voltage sweep",
+    p = sub.add_parser("freq", help="frequency responses: linear views vs stepped sine, voltage sweep, amplitude study",
                        description="Linear views of the MR gear (python-control) against the nonlinear stepped-sine response.")
     add_model_args(p)
     p.add_argument("--voltage", type=float, default=0.0, help="MR voltage in [0, 5] V (default: %(default)s)")
@@ -134,7 +131,7 @@ def register(sub) -> None:
                    help="which tires the ground moves for the views-vs-stepped-sine comparison: all in phase, or "
                         "the one under a force element (e.g. rear_left) or a runway input (e.g. xg2) alone "
                         "(default: %(default)s)")
-    p.add_argument("--quiet", action="store_true", help="no progress bars")
+    add_output_args(p, "no progress bars; only warnings and errors on stderr")
     p.add_argument("--out", type=Path, default=RESULTS / "freq", help="output directory (default: %(default)s)")
     p.set_defaults(func=cmd_freq)
 
@@ -152,18 +149,6 @@ def register(sub) -> None:
     p.add_argument("--duration", type=positive_float, default=8.0, help="seconds per run (default: %(default)s)")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="Dask scheduler address (tcp://host:8786); default: run locally on all cores")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_output_args(p, "no progress bar; only warnings and errors on stderr")
     p.add_argument("--out", type=Path, default=RESULTS / "sweep", help="output directory (default: %(default)s)")
     p.set_defaults(func=cmd_sweep)
-
-    p = sub.add_parser("report", help="assemble results/REPORT.md from the results present",
-                       description="Collect every results/*/ section into one Markdown report.")
-    p.add_argument("--out", type=Path, default=RESULTS, help="results directory (default: %(default)s)")
-    p.set_defaults(func=cmd_report)
-
-    p = sub.add_parser("reproduce", help="the whole paper reproduction into results/ (what `make reproduce` runs)",
-                       description="derive (only what is stale), modal, hysteresis, compare, tune, freq, sweep, bench, "
-                                   "report, all on the paper's model aircraft10.")
-    p.add_argument("--out", type=Path, default=RESULTS, help="results directory (default: %(default)s)")
-    p.add_argument("--quick", action="store_true", help="smaller tuning and sweep budgets (for a fast look)")
-    p.set_defaults(func=cmd_reproduce)

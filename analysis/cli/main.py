@@ -1,9 +1,18 @@
-"""The `mrgear` command line: one subcommand per task, each with its own --help."""
+"""The `mrgear` command line: the parser of every command group, and what every command shares at run time.
+
+:func:`build_parser` registers the groups of :data:`GROUPS` (each module's
+``register(sub)`` adds its subcommands); :func:`main` parses, sets the process
+up (matplotlib's file backend, ``--generated``, logging), runs the command and
+turns every error into one line and an exit code: 0 done, 1 an error
+(``mrgear <command>: error: ...``), 2 a malformed option, 130 interrupted,
+143 terminated.
+"""
 
 from __future__ import annotations
 
 import argparse
 import contextlib
+import logging
 import os
 import signal
 import sys
@@ -12,10 +21,15 @@ from pathlib import Path
 
 from mrgear.sim.errors import MrgearError
 
-from .cli_sim import add_model_args
-from .output import one_line
+from ..output import one_line
+from . import bench, export, model, paper, ride, touchdown
+from .options import add_output_args, log_level
 
-RESULTS = Path("results")
+#: The command groups, in the order ``mrgear --help`` lists their commands.
+GROUPS = (model, ride, touchdown, export, bench, paper)
+
+#: The commands that lock and check their --out before any work (the others manage their outputs themselves).
+_SELF_MANAGED_OUTPUT = ("report", "reproduce", "fmu")
 
 
 class OneLineParser(argparse.ArgumentParser):
@@ -25,50 +39,8 @@ class OneLineParser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {' '.join(message.split())} (see {self.prog} --help)\n")
 
 
-def cmd_derive(args) -> None:
-    from mrgear import generated
-    from mrgear.derive.codegen import generate, staleness
-    from mrgear.derive.description import load_model, refuse_shipped_name, shipped_models
-
-    names = args.models or shipped_models()
-    if args.check:  # each model where commands find it (else where derive would write it)
-        stale, checked = [], set()
-        for name in names:
-            desc = load_model(name)
-            refuse_shipped_name(desc)
-            found = generated.find(desc.name)
-            directory = found.parent if found is not None else generated.output_directory()
-            checked.add(str(directory))
-            reason = staleness(desc, directory)
-            if reason is not None:
-                stale.append((name, reason))
-        if stale:
-            raise MrgearError(f"generated code is stale: {'; '.join(r for _, r in stale)}: run "
-                              f"`{generated.derive_command(*(n for n, _ in stale) if args.models else ())}`")
-        print(f"{', '.join(sorted(checked))}: up to date")
-        return
-    for name in names:
-        written = generate(name)
-        print(f"{name}: " + (", ".join(str(p) for p in written) + " written" if written else "up to date"))
-
-
-def cmd_modal(args) -> None:
-    from . import modal_report
-    from .cli_sim import load_model_params
-
-    params = load_model_params(args)
-    from .checks import viscous
-
-    viscous(args.damper_viscous, "--damper-viscous")
-    summary = modal_report.run(params, args.out, viscous=args.damper_viscous)
-    for i, (w, label) in enumerate(zip(summary["omega_rad_s"], summary["labels"]), 1):
-        print(f"mode {i:2d}: {w:10.4f} rad/s  {label}")
-    print(f"wrote {args.out}/")
-
-
 def build_parser() -> argparse.ArgumentParser:
-    from .cli_sim import finite_float
-
+    """The parser of `mrgear` and every subcommand of :data:`GROUPS`."""
     parser = OneLineParser(
         prog="mrgear",
         description="Semi-active (MR damper) aircraft landing gear: derive models, analyse, simulate, control.",
@@ -77,30 +49,38 @@ def build_parser() -> argparse.ArgumentParser:
                         help="directory for generated model modules of your own: `derive` writes there and every "
                              "command looks there first (default: $MRGEAR_GENERATED_DIR, else the package's generated/)")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-
-    p = sub.add_parser("derive", help="regenerate generated/ from model descriptions (writes only changed files)",
-                       description="Derive the equations of motion of model descriptions and emit their numeric "
-                                   "modules. A model whose generated module records its description's hash is not "
-                                   "derived again.")
-    p.add_argument("models", nargs="*", metavar="NAME|FILE.toml",
-                   help="shipped model names or description files (default: every model in derive/models); a "
-                        "file's module is generated/<[model] name>.py")
-    p.add_argument("--check", action="store_true", help="only check that generated/ is up to date; exit 1 if stale")
-    p.set_defaults(func=cmd_derive)
-
-    p = sub.add_parser("modal", help="natural frequencies, mode shapes, damped modes, paper comparison",
-                       description="Modal analysis of a model; writes CSV and Markdown tables and a mode-shape figure.")
-    add_model_args(p)
-    p.add_argument("--damper-viscous", type=finite_float, default=None, metavar="NS_PER_M",
-                   help="viscous coefficient of each MR damper for the damped modes, before gear force "
-                        "scaling, N s/m, >= 0 (default: c0a of the parameter file)")
-    p.add_argument("--out", type=Path, default=RESULTS / "modal", help="output directory (default: %(default)s)")
-    p.set_defaults(func=cmd_modal)
-
-    from . import cli_sim  # the simulation-side commands register themselves
-
-    cli_sim.register(sub)
+    for group in GROUPS:
+        group.register(sub)
+    for command in sub.choices.values():  # --quiet/--verbose on every command (a group may word --quiet itself)
+        if "--verbose" not in command._option_string_actions:
+            add_output_args(command)
     return parser
+
+
+class _LogFormatter(logging.Formatter):
+    """One plain line: ``mrgear: message``, ``mrgear: warning: message`` from WARNING up."""
+
+    def format(self, record: logging.LogRecord) -> str:
+        message = " ".join(record.getMessage().split())
+        if record.levelno >= logging.WARNING:
+            return f"mrgear: {record.levelname.lower()}: {message}"
+        return f"mrgear: {message}"
+
+
+@contextlib.contextmanager
+def _logging_to_stderr(level: int):
+    """The package logger's records on stderr at ``level`` while a command runs (and nothing left behind)."""
+    logger = logging.getLogger("mrgear")
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(_LogFormatter())
+    previous = logger.level
+    logger.addHandler(handler)
+    logger.setLevel(level)
+    try:
+        yield
+    finally:
+        logger.removeHandler(handler)
+        logger.setLevel(previous)
 
 
 class _Stop:
@@ -165,6 +145,7 @@ def _stopped_message(command: str, what: str) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run `mrgear` with ``argv`` (default: the process's arguments); return the exit code."""
     from mrgear.derive.description import ModelDescriptionError
     from mrgear.sim.atomic import Terminated, check_output, end_run, output_lock, start_run, termination_requested
 
@@ -189,11 +170,11 @@ def main(argv: list[str] | None = None) -> int:
         try:
             out = getattr(args, "out", None)
             lock = contextlib.nullcontext()
-            if out is not None and args.command not in ("report", "reproduce", "fmu"):
+            if out is not None and args.command not in _SELF_MANAGED_OUTPUT:
                 if Path(out).parent.is_dir():  # else nobody writes it yet; the writer locks it when it starts
                     lock = output_lock(Path(out))  # for the whole command: a second writer is refused at once
-            with lock:
-                if out is not None and args.command not in ("report", "reproduce", "fmu"):
+            with lock, _logging_to_stderr(log_level(args)):
+                if out is not None and args.command not in _SELF_MANAGED_OUTPUT:
                     check_output(Path(out))  # before any work: an --out we may not replace
                 args.func(args)
             if termination_requested():
@@ -225,7 +206,3 @@ def main(argv: list[str] | None = None) -> int:
 
 def _main_thread() -> bool:
     return threading.current_thread() is threading.main_thread()
-
-
-if __name__ == "__main__":
-    sys.exit(main())
