@@ -15,6 +15,7 @@ occupant's peak acceleration and ISO 2631-1 Wk-weighted RMS.
 
 from __future__ import annotations
 
+import logging
 from pathlib import Path
 
 import numpy as np
@@ -26,6 +27,8 @@ from mrgear.sim.gains import Gains, render_gains
 from .comfort import comfort
 from .output import atomic_output_dir, display_path, markdown_code, markdown_table, write_csv, write_json
 from .plotting import plt, save
+
+logger = logging.getLogger(__name__)
 
 
 def _history(result) -> tuple[list[str], np.ndarray]:
@@ -114,6 +117,7 @@ def run_droptest(params, out: Path, sinks: list[float], laws: list[str], gains: 
     tuned = None
     if tune is not None:
         tuned, gains = _tune(drop, sinks, tune)
+        logger.debug("force-tracking tuned at sinks %s m/s: J = %.4f", sinks, tuned.fitness)
     built = [law(name, drop, gains) for name in laws]
     results = run_drops(drop, [DropCase(s, clearance=clearance) for s in sinks], built, duration=duration, dt=dt)
     rows = [r.summary() for r in results]

@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import argparse
 import hashlib
+import logging
 import math
 import os
 import platform
@@ -42,6 +43,8 @@ from dataclasses import dataclass, fields
 from pathlib import Path
 
 from mrgear.sim.errors import MrgearError
+
+logger = logging.getLogger(__name__)
 
 RUNTIME = Path(__file__).resolve().parent.parent / "sim" / "c" / "mrgear_fmi2.c"
 MR_KINDS = ("mr_damper", "mr_strut")
@@ -488,6 +491,7 @@ def _write(params, desc, model, digest: str, cosim: bool, out: Path, headers: Pa
         binary = tmp / "binaries" / PLATFORM / f"{desc.name}.so"
         cmd = cc + ["-shared", "-fPIC", "-O2", "-std=c99", f"-I{headers}", f"-I{tmp / 'sources'}",
                     str(tmp / "sources" / RUNTIME.name), "-o", str(binary), "-lm"]
+        logger.debug("compiling %s", shlex.join(cmd))
         try:
             done = subprocess.run(cmd, capture_output=True, text=True)
         except OSError as err:

@@ -6,7 +6,7 @@ runs again with ``--gains results/tune/gains.toml``.
 
 from __future__ import annotations
 
-import sys
+import logging
 import time
 from pathlib import Path
 
@@ -24,6 +24,8 @@ from mrgear.sim.tuning import fitness_signals, pid_box, tune_law, tune_pid
 from .paper_data import study_for
 from .output import atomic_output_dir, markdown_code, markdown_table, write_csv, write_json
 from .plotting import plt, save
+
+logger = logging.getLogger(__name__)
 
 
 def _nan_to_none(value: float):
@@ -131,7 +133,7 @@ def _worse_than_passive(best_f: float, model: str, scenario: str) -> str:
         return ""
     text = (f"the best gains found give J = {best_f:.4f} > 1: worse than passive on '{scenario}' for model "
             f"'{model}'; keep the valve passive, or widen the search (--particles, --iterations)")
-    print(f"mrgear tune: warning: {text}", file=sys.stderr)
+    logger.warning(text)
     return "Worse than passive: " + text
 
 

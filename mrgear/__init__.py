@@ -18,6 +18,11 @@ matplotlib backend); :func:`configure` sets them when you want to.
 
 __version__ = "0.1.0"
 
+import logging as _logging  # noqa: E402
+
+# mrgear's modules log to "mrgear.<module>"; a program that configures logging sees them, others see nothing
+_logging.getLogger(__name__).addHandler(_logging.NullHandler())
+
 from mrgear.api import (FrequencyResponse, HysteresisLoops, Model, Modes, MrgearError, Tuning,  # noqa: E402
                         configure, load_model)
 

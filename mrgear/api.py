@@ -19,6 +19,7 @@ Examples
 from __future__ import annotations
 
 import dataclasses
+import logging
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -31,6 +32,8 @@ from mrgear.sim.errors import MrgearError
 
 __all__ = ["MrgearError", "Model", "load_model", "derive", "configure", "Modes", "FrequencyResponse",
            "HysteresisLoops", "Tuning"]
+
+logger = logging.getLogger(__name__)
 
 #: The model every command uses when none is named.
 DEFAULT_MODEL = "aircraft10"
@@ -476,13 +479,17 @@ class Model:
         ...
         mrgear.sim.errors.MrgearError: dt -1: expected a positive number
         """
-        from mrgear.sim.simulate import simulate
+        from mrgear.sim.simulate import DEFAULT_DT, MIN_STEPS_PER_CYCLE, default_dt, simulate
 
         dt = None if dt is None else checks.positive(dt, "dt")
         if solver not in ("fast", "reference"):
             raise MrgearError(f"solver {solver!r}: one of fast, reference")
         law = self.controller(controller)
-        return simulate(self.params, self.scenario(scenario, duration), law, dt=dt, solver=solver, energy=energy)
+        found = self.scenario(scenario, duration)
+        if dt is None and solver == "fast" and default_dt([found]) < DEFAULT_DT:
+            logger.info("step %g s instead of %g s: the runway's fastest content needs %d steps per cycle",
+                        default_dt([found]), DEFAULT_DT, MIN_STEPS_PER_CYCLE)
+        return simulate(self.params, found, law, dt=dt, solver=solver, energy=energy)
 
     def tune(self, scenario=None, law: str = "pid", particles: int = 30, iterations: int = 50, seed: int = 0,
              duration: float | None = None, progress: bool = False) -> Tuning:

@@ -23,6 +23,7 @@ Initial state (:func:`initial_state`), from the model description alone:
 
 from __future__ import annotations
 
+import logging
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -39,6 +40,8 @@ from .mr_damper import VOLTAGE_MAX
 from .parameters import ModelParameters
 from .records import SignalTable, derived_signals, require_memory, require_steps
 from .records import signal_names as record_names
+
+logger = logging.getLogger(__name__)
 
 #: s: chosen by accuracy (issue rule: peak stroke within 5e-5 m of Radau).  Measured at 3.05 m/s against
 #: sim.reference at rtol 1e-10, worst element: droprig_mr 1.2e-6 m, droprig 3.5e-6 m, aircraft10_touchdown
@@ -330,6 +333,8 @@ def run_drops(drop: DropSetup, cases: list[DropCase], laws: list[Controller], du
             raise DropError(f"{what} = {value!r}: must be a positive finite number")
     if any(not (np.isfinite(c.sink) and c.sink >= 0) for c in cases):
         raise DropError(f"sink speeds {[c.sink for c in cases]}: each must be a finite number >= 0 m/s")
+    logger.debug("drops of %s: sinks %s m/s x laws %s, %g s at dt %g s", drop.model.name,
+                 [c.sink for c in cases], [c.name for c in laws], duration, dt)
     if any(not (np.isfinite(c.clearance) and c.clearance >= 0) for c in cases):
         raise DropError(f"clearances {[c.clearance for c in cases]}: each must be a finite number >= 0 m")
     for c in cases:

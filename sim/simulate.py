@@ -13,6 +13,7 @@ weight less lift (:mod:`sim.equilibrium`), unless the caller gives a state.
 
 from __future__ import annotations
 
+import logging
 from functools import lru_cache
 from typing import Sequence
 
@@ -27,6 +28,8 @@ from .errors import MrgearError
 from .parameters import ModelParameters
 from .records import BatchResult, SimulationResult, require_memory, require_steps, signal_names
 from .road import Scenario
+
+logger = logging.getLogger(__name__)
 
 #: s: the default step where the runway allows it, chosen by accuracy (the rule: every output's RMS within
 #: 1e-3 of Radau).  The Bouc-Wen z equation (down to -8000 1/s) is integrated exponentially (sim.core,
@@ -227,8 +230,11 @@ def simulate(params: ModelParameters, scenario: Scenario, controller: Controller
         return simulate_reference(params, scenario, controller, record_rate=record_rate, **reference_options)
     if solver != "fast":
         raise MrgearError(f"unknown solver '{solver}' (fast, reference)")
-    dt = default_dt([scenario]) if dt is None else dt
+    if dt is None:
+        dt = default_dt([scenario])
     controller = sized(controller, params, scenario, dt)
+    logger.debug("simulate %s: %s on %s, %g s at dt %g s", params.model, controller.name, scenario.name,
+                 scenario.duration, dt)
     structure = core.structure(params.model)
     cparams = controller_parameters(controller, structure)
     split = reference_options.pop("split_breakpoints", True)
