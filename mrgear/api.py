@@ -2,9 +2,13 @@
 
 Every argument is checked as the command line checks its options
 (:mod:`mrgear.analysis.checks`), so a mistake is one :class:`MrgearError` line
-here too.  Nothing is written to disk except by :meth:`Model.fmu` and
-:func:`derive`; the ``mrgear`` commands write tables and figures from the same
-computations.
+here too.  Nothing is written to disk except by :meth:`Model.fmu`, :func:`derive`
+and the entry points of the ``mrgear`` commands that write their directory
+(:meth:`Model.compare`, :meth:`Model.tune_report`, :meth:`Model.freq_report`,
+:meth:`Model.sweep`, :meth:`Model.droptest`, :meth:`Model.touchdown_report`,
+:func:`validate`, :func:`report`, :func:`reproduce`): the commands parse their
+options and call this module.  Messages go to :mod:`logging` (loggers
+``mrgear.<module>``), never to stdout or stderr.
 
 Examples
 --------
@@ -31,7 +35,7 @@ from mrgear.analysis import checks
 from mrgear.sim.errors import MrgearError
 
 __all__ = ["MrgearError", "Model", "load_model", "derive", "configure", "Modes", "FrequencyResponse",
-           "HysteresisLoops", "Tuning"]
+           "HysteresisLoops", "Tuning", "validate", "report", "reproduce"]
 
 logger = logging.getLogger(__name__)
 
@@ -889,6 +893,14 @@ class Model:
         dict
             ``claims`` (the paper's claims checked, empty for another model), ``metrics``
             (the rows of ``metrics.csv``) and ``figures`` (their file stems).
+
+        Examples
+        --------
+        >>> import mrgear
+        >>> mrgear.load_model("quarter_car").compare("results/compare", controllers=["passive", "passive"])
+        Traceback (most recent call last):
+        ...
+        mrgear.sim.errors.MrgearError: controllers named twice: ['passive']
         """
         from mrgear.analysis import compare
 
@@ -919,6 +931,14 @@ class Model:
         dict
             The tuning's summary: ``best_fitness``, ``elapsed_s`` and, for ``pid``,
             ``pso_best_fitness``, ``reference_fitness``, ``de_best_fitness``, ``best_by``.
+
+        Examples
+        --------
+        >>> import mrgear
+        >>> mrgear.load_model("quarter_car").tune_report("results/tune", particles=1)
+        Traceback (most recent call last):
+        ...
+        mrgear.sim.errors.MrgearError: particles 1: expected a whole number >= 2
         """
         from mrgear.analysis import tune
         from mrgear.sim.pso import PSOSettings
@@ -960,6 +980,14 @@ class Model:
         dict
             The summary; ``amplitude_study`` holds per amplitude (m) the small-signal and
             structural estimates and the stepped sine's position between them.
+
+        Examples
+        --------
+        >>> import mrgear
+        >>> mrgear.load_model("quarter_car").freq_report("results/freq", voltage=7)
+        Traceback (most recent call last):
+        ...
+        mrgear.sim.errors.MrgearError: voltage 7.0: must be in [0, 5] V
         """
         from mrgear.analysis import freq_report
         from mrgear.analysis.stepped_sine import tire_weights
@@ -993,7 +1021,7 @@ class Model:
         vary : sequence of str
             Parameter variations ``"NAME=F1,F2"``: also run with NAME multiplied by each factor.
         duration : float
-            Seconds per run.
+            Length of each run, s.
         scheduler : str, optional
             A Dask scheduler address (default: run locally on all cores).
         progress : bool
@@ -1005,6 +1033,14 @@ class Model:
         -------
         list of dict
             One row per run.
+
+        Examples
+        --------
+        >>> import mrgear
+        >>> mrgear.load_model("quarter_car").sweep("results/sweep", controllers=["passive"], speeds=[0])
+        Traceback (most recent call last):
+        ...
+        mrgear.sim.errors.MrgearError: speeds [0.0]: taxi speeds must be positive (m/s)
         """
         from mrgear.analysis import sweep
 
@@ -1025,8 +1061,18 @@ class Model:
         ----------
         out : str or Path
             Output directory: time histories, load-stroke curves, ``summary.csv``.
-        sink, controllers, lift, duration, dt, clearance
-            As :meth:`drop`.
+        sink : sequence of float
+            Sink speeds, m/s, each >= 0.
+        controllers : sequence of str, optional
+            Touchdown laws (see :meth:`drop`).
+        lift : float, optional
+            Lift factor, lift = ``lift`` x weight, >= 0 (default: the parameter file's).
+        duration : float
+            Length of each drop, s.
+        dt : float, optional
+            Integrator step, s (default 5e-5).
+        clearance : float
+            Height of the lowest tire above the ground at t = 0, m, >= 0.
         tune : dict, optional
             ``{"particles", "iterations", "seed"}``: first tune the force-tracking law by
             PSO on these sink speeds and write ``gains.toml``.
@@ -1035,14 +1081,26 @@ class Model:
         -------
         list of dict
             The summary row of each drop (sim.drop.SUMMARY_COLUMNS).
+
+        Examples
+        --------
+        >>> import mrgear
+        >>> mrgear.load_model("droprig").droptest("results/droptest", dt=-1)
+        Traceback (most recent call last):
+        ...
+        mrgear.sim.errors.MrgearError: dt -1: expected a positive number
         """
         from mrgear.analysis import droptest
         from mrgear.sim import drop as D
 
+        sinks = [checks.nonnegative(s, "sink") for s in checks.numbers(sink, "sink")]
         laws = D.default_laws(self.numeric) if controllers is None else list(controllers)
+        lift = None if lift is None else checks.nonnegative(lift, "lift")
+        duration = checks.positive(duration, "duration")
         dt = D.DEFAULT_DT if dt is None else checks.positive(dt, "dt")
-        return droptest.run_droptest(self.params, Path(out), checks.numbers(sink, "sink"), laws, self.gains,
-                                     lift=lift, duration=duration, dt=dt, tune=tune, clearance=clearance)
+        clearance = checks.nonnegative(clearance, "clearance")
+        return droptest.run_droptest(self.params, Path(out), sinks, laws, self.gains, lift=lift, duration=duration,
+                                     dt=dt, tune=tune, clearance=clearance)
 
     def touchdown_report(self, out: str | Path, sink: float = 3.05, nose_up: float = 6.0, roll: float = 0.0,
                          controllers: Sequence[str] | None = None, lift: float | None = None, duration: float = 1.0,
@@ -1053,8 +1111,20 @@ class Model:
         ----------
         out : str or Path
             Output directory: gear loads, attitude, occupant accelerations, histories.
-        sink, nose_up, roll, controllers, lift, duration, clearance
-            As :meth:`touchdown`.
+        sink : float
+            Sink speed, m/s, > 0.
+        nose_up : float
+            Attitude, degrees nose up (the main gears touch first).
+        roll : float
+            Roll coordinate at touchdown, degrees, the model's sign convention.
+        controllers : sequence of str, optional
+            Touchdown laws (see :meth:`drop`).
+        lift : float, optional
+            Lift factor, >= 0 (default: the parameter file's).
+        duration : float
+            Length of the run, s.
+        clearance : float
+            Height of the lowest tire above the ground at t = 0, m, >= 0.
         tune : dict, optional
             ``{"particles", "iterations", "seed"}``: first tune the force-tracking law on this touchdown.
         scenario : Scenario, optional
@@ -1064,10 +1134,24 @@ class Model:
         -------
         list of dict
             One summary row per law.
+
+        Examples
+        --------
+        >>> import mrgear
+        >>> mrgear.load_model("aircraft10_touchdown").touchdown_report("results/touchdown", sink=0)
+        Traceback (most recent call last):
+        ...
+        mrgear.sim.errors.MrgearError: sink 0: expected a positive number
         """
         from mrgear.analysis import droptest
         from mrgear.sim import drop as D
 
+        sink = checks.positive(sink, "sink")
+        nose_up = checks.finite(nose_up, "nose_up")
+        roll = checks.finite(roll, "roll")
+        lift = None if lift is None else checks.nonnegative(lift, "lift")
+        duration = checks.positive(duration, "duration")
+        clearance = checks.nonnegative(clearance, "clearance")
         laws = D.default_laws(self.numeric) if controllers is None else list(controllers)
         return droptest.run_touchdown(self.params, Path(out), sink, nose_up, roll, laws, self.gains, lift=lift,
                                       duration=duration, clearance=clearance, tune=tune, scenario=scenario)
@@ -1099,9 +1183,19 @@ class Model:
         -------
         dict
             Every measurement, its unit in its name (``..._s``, ``..._rel``).
+
+        Examples
+        --------
+        >>> import mrgear
+        >>> mrgear.load_model("quarter_car").bench(repeats=0)
+        Traceback (most recent call last):
+        ...
+        mrgear.sim.errors.MrgearError: repeats 0: expected a whole number >= 1
         """
         from mrgear.analysis import bench
 
+        batch_runs = checks.whole(batch_runs, "batch_runs")
+        repeats = checks.whole(repeats, "repeats")
         return bench.measure(self.params, batch_runs=batch_runs, repeats=repeats, skip_reference=skip_reference,
                              tune=tune, drop_model=drop_model, first=first,
                              scenario_file=None if scenario is None else Path(scenario))
@@ -1128,6 +1222,14 @@ def validate(drops: str | Path | None = None, out: str | Path = "results/validat
     -------
     dict
         ``rows``: per drop, the stroke beside the measured one and the peak acceleration.
+
+    Examples
+    --------
+    >>> import mrgear
+    >>> mrgear.validate(dt=0)
+    Traceback (most recent call last):
+    ...
+    mrgear.sim.errors.MrgearError: dt 0: expected a positive number
     """
     from mrgear.analysis import validation
 
@@ -1136,7 +1238,24 @@ def validate(drops: str | Path | None = None, out: str | Path = "results/validat
 
 
 def report(results: str | Path = "results") -> Path:
-    """Assemble ``results/REPORT.md`` from the results present (``mrgear report``); return its path."""
+    """Assemble ``results/REPORT.md`` from the results present (``mrgear report``).
+
+    Parameters
+    ----------
+    results : str or Path
+        The results directory; ``REPORT.md`` is written into it (replaced as a whole).
+
+    Returns
+    -------
+    Path
+        The report written.
+
+    Examples
+    --------
+    >>> import mrgear, tempfile
+    >>> mrgear.report(tempfile.mkdtemp()).name      # no results yet: a report that says so
+    'REPORT.md'
+    """
     from mrgear.analysis import report as assemble
 
     return assemble.write(results)
@@ -1151,6 +1270,11 @@ def reproduce(out: str | Path = "results", quick: bool = False) -> None:
         Results directory.
     quick : bool
         Smaller tuning and sweep budgets (for a fast look).
+
+    Examples
+    --------
+    >>> import mrgear
+    >>> mrgear.reproduce("results", quick=True)     # doctest: +SKIP
     """
     from mrgear.analysis import reproduce as recipe
 

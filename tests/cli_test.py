@@ -61,3 +61,81 @@ def test_failed_command_keeps_earlier_results(tmp_path, capsys, monkeypatch):
         main(["hysteresis", "--voltages", "0,3", "--out", str(out)])
     assert (out / "peaks.csv").read_text() == before
     assert sorted(p.name for p in tmp_path.iterdir()) == ["h"]
+
+
+# ------------------------------------------------------------------ messages: logging, --quiet, --verbose
+
+from pathlib import Path  # noqa: E402
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def _fast_runway(tmp_path) -> Path:
+    """The paper's scenario with 500 Hz content: the default step is halved to 0.25 ms for the quarter car (an info message)."""
+    text = (ROOT / "scenarios" / "paper.toml").read_text().replace("frequency = 2.0", "frequency = 500.0")
+    path = tmp_path / "fast.toml"
+    path.write_text(text.replace("duration = 8.0", "duration = 1.0"))
+    return path
+
+
+def test_verbose_adds_debug_lines_and_quiet_keeps_only_warnings(tmp_path, capsys):
+    common = ["simulate", "--model", "quarter_car", "--scenario", str(_fast_runway(tmp_path))]
+    code, out = run(capsys, *common, "--out", str(tmp_path / "a"))
+    info = "mrgear: step 0.00025 s instead of 0.001 s: the runway's fastest content needs 8 steps per cycle"
+    assert code == 0 and out.err.splitlines() == [info]  # default: info, no debug
+    assert "wrote" in out.out and "mrgear:" not in out.out  # the command's own lines stay on stdout
+    code, out = run(capsys, *common, "--verbose", "--out", str(tmp_path / "b"))
+    lines = out.err.splitlines()
+    assert code == 0 and info in lines
+    assert "mrgear: simulate quarter_car: passive on paper, 1 s at dt 0.00025 s" in lines
+    code, out = run(capsys, *common, "--quiet", "--out", str(tmp_path / "c"))
+    assert code == 0 and out.err == "" and "wrote" in out.out
+    # the results do not depend on how much was said
+    assert (tmp_path / "a" / "signals.csv").read_text() == (tmp_path / "c" / "signals.csv").read_text()
+
+
+def test_quiet_and_verbose_together_is_a_malformed_option(capsys):
+    with pytest.raises(SystemExit) as stop:  # argparse's exit, as for every malformed option
+        main(["modal", "--quiet", "--verbose"])
+    out = capsys.readouterr()
+    assert stop.value.code == 2 and out.err.strip().splitlines() == [
+        "mrgear modal: error: argument --verbose: not allowed with argument --quiet (see mrgear modal --help)"]
+
+
+def test_every_command_takes_quiet_and_verbose():
+    from mrgear.analysis.cli import build_parser
+
+    parser = build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, __import__("argparse")._SubParsersAction))
+    for name, command in sub.choices.items():
+        assert {"--quiet", "--verbose"} <= set(command._option_string_actions), name
+
+
+def test_a_warning_is_one_plain_line_and_the_handler_goes_with_the_command(capsys, monkeypatch):
+    import logging
+
+    from mrgear.analysis.cli import model as group
+
+    def warn(args):
+        logging.getLogger("mrgear.analysis.tune").warning("the best gains found give J = 1.2 > 1:\n worse")
+    monkeypatch.setattr(group, "cmd_derive", warn)
+    code, out = run(capsys, "derive")
+    assert code == 0 and out.err == "mrgear: warning: the best gains found give J = 1.2 > 1: worse\n"
+    assert [type(h) for h in logging.getLogger("mrgear").handlers] == [logging.NullHandler]
+
+
+def test_the_api_prints_nothing(tmp_path):
+    """Importing mrgear and running it says nothing unless the program configures logging (a NullHandler)."""
+    import subprocess
+    import sys
+
+    script = (f"import logging, mrgear\n"
+              f"run = mrgear.load_model('quarter_car').simulate({str(_fast_runway(tmp_path))!r})\n"
+              f"logging.getLogger('mrgear.analysis.tune').warning('not shown')\n"
+              f"assert run.t[-1] > 0.9\n")
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout == "" and done.stderr == ""
+    shown = subprocess.run([sys.executable, "-c", "import logging; logging.basicConfig(level=logging.INFO)\n" + script],
+                           capture_output=True, text=True, cwd=tmp_path)
+    assert "step 0.00025 s instead of 0.001 s" in shown.stderr and "not shown" in shown.stderr

@@ -58,7 +58,7 @@ def test_walkthrough_adds_a_coordinate_that_every_command_shows(tmp_path, capsys
 
 def test_the_command_table_lists_every_command_and_option_of_the_parser():
     """The README's table of commands is the parser's: every subcommand a row, every option in its row (the
-    common --model, --params and --gains are stated once above the table)."""
+    common --model, --params, --gains, --quiet and --verbose are stated once above the table)."""
     from mrgear.analysis.cli import build_parser
 
     parser = build_parser()
@@ -71,4 +71,4 @@ def test_the_command_table_lists_every_command_and_option_of_the_parser():
     assert set(rows) == set(sub.choices)
     for name, command in sub.choices.items():
         options = {o for a in command._actions for o in a.option_strings if o.startswith("--")}
-        assert rows[name] == options - {"--help", "--model", "--params", "--gains"}, name
+        assert rows[name] == options - {"--help", "--model", "--params", "--gains", "--quiet", "--verbose"}, name
