@@ -117,9 +117,26 @@ def run_droptest(params, out: Path, sinks: list[float], laws: list[str], gains: 
     tuned = None
     if tune is not None:
         tuned, gains = _tune(drop, sinks, tune)
-        logger.debug("force-tracking tuned at sinks %s m/s: J = %.4f", sinks, tuned.fitness)
     built = [law(name, drop, gains) for name in laws]
     results = run_drops(drop, [DropCase(s, clearance=clearance) for s in sinks], built, duration=duration, dt=dt)
+    return write_droptest(out, params, results, sinks, lift=lift, duration=duration, tuned=tuned, tune=tune)
+
+
+def tune_drops(params, sinks: list[float], tune: dict, lift: float | None = None):
+    """Force-tracking gains tuned by PSO on drops at ``sinks`` (m/s): ``(tuning, Gains)`` (sim.drop_tuning).
+
+    ``tune``: ``{"particles", "iterations", "seed"}``.
+    """
+    tuned, gains = _tune(setup(params, lift), sinks, tune)
+    logger.debug("force-tracking tuned at sinks %s m/s: J = %.4f", sinks, tuned.fitness)
+    return tuned, gains
+
+
+def write_droptest(out: Path, params, results, sinks: list[float], lift: float | None = None, duration: float = 1.0,
+                   tuned=None, tune: dict | None = None) -> list[dict]:
+    """Write the drops ``results`` (sim.drop.DropResult, sink-major) at ``sinks`` (m/s) into ``out``; return their
+    summary rows.  ``tuned`` and ``tune``: the tuning that gave the force-tracking gains (written as ``gains.toml``).
+    """
     rows = [r.summary() for r in results]
     with atomic_output_dir(out) as tmp:
         (tmp / "histories").mkdir()
@@ -174,12 +191,35 @@ def run_touchdown(params, out: Path, sink: float, nose_up_deg: float, roll_deg: 
     ``scenario`` (sim.road.Scenario): its runway under the tires, the touchdown followed by the roll-out
     (None: a flat, still ground)."""
     drop = setup(params, lift)
-    case = DropCase(sink, pitch=nose_up_pitch(drop, nose_up_deg), roll=roll_angle(drop, roll_deg), clearance=clearance)
+    case = touchdown_case(drop, sink, nose_up_deg, roll_deg, clearance)
     tuned = None
     if tune is not None:
         tuned, gains = _tune(drop, [sink], tune, cases=[case], duration=min(duration, 0.8))
     runway = None if scenario is None else scenario.runway
     results = run_drops(drop, [case], [law(name, drop, gains) for name in laws], duration=duration, runway=runway)
+    return write_touchdown(out, params, results, sink, nose_up_deg, roll_deg, tuned=tuned, tune=tune)
+
+
+def touchdown_case(drop, sink: float, nose_up_deg: float, roll_deg: float, clearance: float = 0.0) -> DropCase:
+    """The DropCase of a touchdown at ``sink`` (m/s), nose up ``nose_up_deg`` and rolled ``roll_deg`` (degrees)."""
+    return DropCase(sink, pitch=nose_up_pitch(drop, nose_up_deg), roll=roll_angle(drop, roll_deg), clearance=clearance)
+
+
+def tune_touchdown(params, sink: float, nose_up_deg: float, roll_deg: float, tune: dict, lift: float | None = None,
+                   clearance: float = 0.0, duration: float = 1.0):
+    """Force-tracking gains tuned by PSO on this touchdown (runs of at most 0.8 s): ``(tuning, Gains)``."""
+    drop = setup(params, lift)
+    case = touchdown_case(drop, sink, nose_up_deg, roll_deg, clearance)
+    tuned, gains = _tune(drop, [sink], tune, cases=[case], duration=min(duration, 0.8))
+    logger.debug("force-tracking tuned on the touchdown at %g m/s: J = %.4f", sink, tuned.fitness)
+    return tuned, gains
+
+
+def write_touchdown(out: Path, params, results, sink: float, nose_up_deg: float, roll_deg: float, tuned=None,
+                    tune: dict | None = None) -> list[dict]:
+    """Write the touchdowns ``results`` (one sim.drop.DropResult per law) into ``out``: per law gear loads,
+    attitude and occupant accelerations; return the summary rows."""
+    drop = results[0].drop
     roles = dict(zip(drop.coordinates, drop.roles))
     occupants = [c for c, r in roles.items() if r in ("occupant", "seat")]
     angles = [c for c, r in roles.items() if r in ("pitch", "roll")]

@@ -761,7 +761,7 @@ class Model:
 
     def touchdown(self, sink: float = 3.05, nose_up: float = 6.0, roll: float = 0.0,
                   controllers: Sequence[str] | None = None, lift: float | None = None, clearance: float = 0.0,
-                  duration: float = 1.0) -> list:
+                  duration: float = 1.0, scenario=None) -> list:
         """An aircraft drop model's landing impact with each touchdown law (``mrgear touchdown``).
 
         Parameters
@@ -780,6 +780,9 @@ class Model:
             Height of the lowest tire above the ground at t = 0, m, >= 0.
         duration : float
             Length of the run, s.
+        scenario : str, Path or Scenario, optional
+            Its runway lies under the tires: the touchdown followed by the roll-out
+            (see :meth:`scenario`; default: a flat, still ground).
 
         Returns
         -------
@@ -794,8 +797,6 @@ class Model:
         >>> round(run.summary()["load_factor"], 2)
         1.68
         """
-        import numpy as _np
-
         from mrgear.sim import drop as D
 
         sink = checks.positive(sink, "sink")
@@ -805,9 +806,10 @@ class Model:
         clearance = checks.nonnegative(clearance, "clearance")
         duration = checks.positive(duration, "duration")
         setup = D.setup(self.params, lift)
-        case = D.DropCase(sink, pitch=D.nose_up_pitch(setup, nose_up), roll=float(_np.radians(roll)),
+        case = D.DropCase(sink, pitch=D.nose_up_pitch(setup, nose_up), roll=D.roll_angle(setup, roll),
                           clearance=clearance)
-        return D.run_drops(setup, [case], self._drop_laws(setup, controllers), duration=duration)
+        runway = None if scenario is None else self.scenario(scenario).runway
+        return D.run_drops(setup, [case], self._drop_laws(setup, controllers), duration=duration, runway=runway)
 
     def _drop_laws(self, setup, controllers):
         from mrgear.sim import drop as D
@@ -1094,13 +1096,15 @@ class Model:
         from mrgear.sim import drop as D
 
         sinks = [checks.nonnegative(s, "sink") for s in checks.numbers(sink, "sink")]
-        laws = D.default_laws(self.numeric) if controllers is None else list(controllers)
         lift = None if lift is None else checks.nonnegative(lift, "lift")
-        duration = checks.positive(duration, "duration")
         dt = D.DEFAULT_DT if dt is None else checks.positive(dt, "dt")
-        clearance = checks.nonnegative(clearance, "clearance")
-        return droptest.run_droptest(self.params, Path(out), sinks, laws, self.gains, lift=lift, duration=duration,
-                                     dt=dt, tune=tune, clearance=clearance)
+        tuned, model = None, self
+        if tune is not None:  # the drops then run with the tuned force-tracking gains
+            tuned, gains = droptest.tune_drops(self.params, sinks, tune, lift)
+            model = Model(self.params, self.numeric, gains, self.description)
+        results = model.drop(sinks, controllers, lift=lift, clearance=clearance, duration=duration, dt=dt)
+        return droptest.write_droptest(Path(out), self.params, results, sinks, lift=lift, duration=duration,
+                                       tuned=tuned, tune=tune)
 
     def touchdown_report(self, out: str | Path, sink: float = 3.05, nose_up: float = 6.0, roll: float = 0.0,
                          controllers: Sequence[str] | None = None, lift: float | None = None, duration: float = 1.0,
@@ -1127,7 +1131,7 @@ class Model:
             Height of the lowest tire above the ground at t = 0, m, >= 0.
         tune : dict, optional
             ``{"particles", "iterations", "seed"}``: first tune the force-tracking law on this touchdown.
-        scenario : Scenario, optional
+        scenario : str, Path or Scenario, optional
             Its runway lies under the tires: the touchdown followed by the roll-out (default: flat ground).
 
         Returns
@@ -1144,7 +1148,6 @@ class Model:
         mrgear.sim.errors.MrgearError: sink 0: expected a positive number
         """
         from mrgear.analysis import droptest
-        from mrgear.sim import drop as D
 
         sink = checks.positive(sink, "sink")
         nose_up = checks.finite(nose_up, "nose_up")
@@ -1152,9 +1155,13 @@ class Model:
         lift = None if lift is None else checks.nonnegative(lift, "lift")
         duration = checks.positive(duration, "duration")
         clearance = checks.nonnegative(clearance, "clearance")
-        laws = D.default_laws(self.numeric) if controllers is None else list(controllers)
-        return droptest.run_touchdown(self.params, Path(out), sink, nose_up, roll, laws, self.gains, lift=lift,
-                                      duration=duration, clearance=clearance, tune=tune, scenario=scenario)
+        tuned, model = None, self
+        if tune is not None:  # the landings then run with the tuned force-tracking gains
+            tuned, gains = droptest.tune_touchdown(self.params, sink, nose_up, roll, tune, lift, clearance, duration)
+            model = Model(self.params, self.numeric, gains, self.description)
+        results = model.touchdown(sink, nose_up, roll, controllers, lift=lift, clearance=clearance, duration=duration,
+                                  scenario=scenario)
+        return droptest.write_touchdown(Path(out), self.params, results, sink, nose_up, roll, tuned=tuned, tune=tune)
 
     def bench(self, batch_runs: int = 200, repeats: int = 20, skip_reference: bool = False, tune: bool = False,
               drop_model: str | None = "droprig_mr", first: bool = True, scenario: str | Path | None = None) -> dict:
