@@ -584,10 +584,12 @@ class Model:
         ['body', 'wheel']
         """
         from mrgear.analysis import modal
+        from mrgear.sim.linear import linear_view
 
         checks.viscous(damper_viscous, "damper_viscous")
-        undamped = modal.natural_frequencies(self.numeric)
-        damped = modal.damped_modes(self.numeric, self.params, viscous=damper_viscous)
+        view = linear_view(self.params)  # tires and struts at their static state, as `mrgear modal`
+        undamped = modal.natural_frequencies(view)
+        damped = modal.damped_modes(view, self.params, viscous=damper_viscous)
         return Modes(undamped.omega, undamped.shapes, list(undamped.labels), self.coordinates, damped.poles,
                      damped.omega, damped.zeta)
 
@@ -631,10 +633,11 @@ class Model:
         checks.band(fmin, fmax)
         points = checks.whole(points, "points", 2)
         weights = tire_weights(self.numeric, tires)
+        model = fr.linear_view(self.params)  # tires and struts at their static state, as `mrgear freq`
         if view == "structural":
-            system = fr.linear_system(self.numeric, fr.structural_damping(self.params, voltage))
+            system = fr.linear_system(model, fr.structural_damping(self.params, voltage, model))
         elif view == "small-signal":
-            system = fr.linear_system(self.numeric, small_signal=self.params, voltage=voltage)
+            system = fr.linear_system(model, small_signal=self.params, voltage=voltage)
         else:
             raise MrgearError(f"view {view!r}: one of structural, small-signal")
         freqs = np.logspace(np.log10(fmin), np.log10(fmax), points)

@@ -101,6 +101,23 @@ def test_api_and_cli_give_the_same_numbers(tmp_path, capsys):
     np.testing.assert_allclose(data[:, 1:], run.data, rtol=1e-8, atol=1e-12)
 
 
+def test_the_api_linear_views_are_the_commands_for_a_model_with_tires(tmp_path, capsys):
+    """modes() and frequency_response() take tires at their static state, as `mrgear modal` and `freq` do (they had
+    the bare matrices: a 0 rad/s mode and no ground input for quarter_car_liftoff, whose wheel rides on a tire)."""
+    model = mrgear.load_model("quarter_car_liftoff")
+    assert main(["modal", "--model", "quarter_car_liftoff", "--out", str(tmp_path / "modal")]) == 0
+    rows = np.loadtxt(tmp_path / "modal" / "frequencies.csv", delimiter=",", skiprows=1, usecols=1)
+    np.testing.assert_allclose(model.modes().omega, rows, rtol=1e-9)
+    assert model.modes().omega[0] > 1.0
+    # far below the body mode the body follows the ground: |zs / xg| = 1
+    low = model.frequency_response(fmin=0.01, fmax=0.02, points=2)
+    np.testing.assert_allclose(low.magnitude("zs"), 1.0, rtol=2e-3)
+    # the landing's roll is the command's: refused on a model without a roll coordinate
+    rig = mrgear.load_model("droprig")
+    with pytest.raises(mrgear.MrgearError, match="has no roll coordinate"):
+        rig.touchdown(nose_up=0, roll=2)
+
+
 # ------------------------------------------------------------------ the CLI's checks, from Python
 
 
