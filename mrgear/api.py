@@ -4,7 +4,7 @@ Every argument is checked as the command line checks its options
 (:mod:`mrgear.analysis.checks`), so a mistake is one :class:`MrgearError` line
 here too.  Nothing is written to disk except by :meth:`Model.fmu`, :func:`derive`
 and the entry points of the ``mrgear`` commands that write their directory
-(:meth:`Model.compare`, :meth:`Model.tune_report`, :meth:`Model.freq_report`,
+(:meth:`Model.modal_report`, :meth:`Model.hysteresis_report`, :meth:`Model.compare`, :meth:`Model.tune_report`, :meth:`Model.freq_report`,
 :meth:`Model.sweep`, :meth:`Model.droptest`, :meth:`Model.touchdown_report`,
 :func:`validate`, :func:`report`, :func:`reproduce`): the commands parse their
 options and call this module.  Messages go to :mod:`logging` (loggers
@@ -879,6 +879,77 @@ class Model:
     # options and calls these.  Each writes its directory atomically (a failed
     # run leaves the earlier results as they were) and returns what it printed
     # its lines from.
+
+    def modal_report(self, out: str | Path, damper_viscous: float | None = None) -> dict:
+        """Modal analysis written to ``out/``: CSV and Markdown tables and a mode-shape figure (``mrgear modal``).
+
+        Parameters
+        ----------
+        out : str or Path
+            Output directory.
+        damper_viscous : float, optional
+            Viscous coefficient of each MR damper for the damped modes, before gear
+            force scaling, N s/m, >= 0 (default: ``c0a`` of the parameter file).
+
+        Returns
+        -------
+        dict
+            ``omega_rad_s`` and ``labels`` of the undamped modes (what :meth:`modes` gives).
+
+        Examples
+        --------
+        >>> import mrgear
+        >>> mrgear.load_model("quarter_car").modal_report("results/modal", damper_viscous=-1)
+        Traceback (most recent call last):
+        ...
+        mrgear.sim.errors.MrgearError: damper_viscous -1: a viscous coefficient must not be negative
+        """
+        from mrgear.analysis import modal_report
+
+        checks.viscous(damper_viscous, "damper_viscous")
+        return modal_report.run(self.params, Path(out), viscous=damper_viscous)
+
+    def hysteresis_report(self, out: str | Path, freq: float = 2.0, amp: float = 0.005,
+                          voltages: Sequence[float] = (0.0, 2.0, 4.0), cycles: int = 5,
+                          x0: float | None = None) -> list[dict]:
+        """The damper's loops written to ``out/``: figures, their CSVs and ``peaks.csv`` (``mrgear hysteresis``).
+
+        Parameters
+        ----------
+        out : str or Path
+            Output directory.
+        freq : float
+            Stroke frequency, Hz.
+        amp : float
+            Stroke amplitude, m.
+        voltages : sequence of float
+            Voltages, V, each in [0, 5].
+        cycles : int
+            Cycles to run; the last is reported.
+        x0 : float, optional
+            Accumulator preload, m (default: the parameter file's).
+
+        Returns
+        -------
+        list of dict
+            Per voltage: ``voltage_V``, ``f_max_N``, ``f_min_N``, ``energy_per_cycle_J`` (as :meth:`hysteresis`).
+
+        Examples
+        --------
+        >>> import mrgear
+        >>> mrgear.load_model("aircraft10").hysteresis_report("results/hysteresis", voltages=[0, 6])
+        Traceback (most recent call last):
+        ...
+        mrgear.sim.errors.MrgearError: voltages [6.0]: every voltage must be in [0, 5] V (the range every law is clipped to)
+        """
+        from mrgear.analysis import hysteresis
+
+        checks.has_damper(self.params, "hysteresis_report()")
+        damper = self.params.damper
+        if x0 is not None:
+            damper = dataclasses.replace(damper, x0=checks.finite(x0, "x0"))
+        voltages = checks.voltages(voltages)
+        return hysteresis.run(damper, Path(out), freq, amp, voltages, cycles)
 
     def compare(self, out: str | Path, scenario=None, controllers: Sequence[str] = ("passive", "pid", "fuzzy")) -> dict:
         """Run several voltage laws on one scenario and write ``out/`` (``mrgear compare``).

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import dataclasses
 from pathlib import Path
 
 from mrgear.sim.errors import MrgearError
@@ -38,25 +37,22 @@ def cmd_derive(args) -> None:
 
 
 def cmd_modal(args) -> None:
-    from .. import modal_report
     from ..checks import viscous
 
     model = load(args)
     viscous(args.damper_viscous, "--damper-viscous")
-    summary = modal_report.run(model.params, args.out, viscous=args.damper_viscous)
+    summary = model.modal_report(args.out, damper_viscous=args.damper_viscous)
     for i, (w, label) in enumerate(zip(summary["omega_rad_s"], summary["labels"]), 1):
         print(f"mode {i:2d}: {w:10.4f} rad/s  {label}")
     print(f"wrote {args.out}/")
 
 
 def cmd_hysteresis(args) -> None:
-    from .. import hysteresis
     from ..checks import voltages
 
-    model = load(args)
-    damper = model.params.damper if args.x0 is None else dataclasses.replace(model.params.damper, x0=args.x0)
+    model = load(args)  # refuses a model without an [mr_damper] table, naming the command
     voltages(args.voltages, "--voltages")
-    peaks = hysteresis.run(damper, args.out, args.freq, args.amp, args.voltages, args.cycles)
+    peaks = model.hysteresis_report(args.out, args.freq, args.amp, args.voltages, args.cycles, x0=args.x0)
     for p in peaks:
         print(f"{p['voltage_V']:4.1f} V: F in [{p['f_min_N']:8.1f}, {p['f_max_N']:8.1f}] N, "
               f"{p['energy_per_cycle_J']:.3f} J/cycle")
