@@ -156,32 +156,3 @@ def load(args):
         has_damper(model.params, f"`mrgear {command}`")
     note_run(**model.params.provenance())
     return model
-
-
-def load_model_params(args):
-    """The checked parameters of --model and --params (noted in the run's metadata)."""
-    from mrgear.sim.atomic import note_run
-    from mrgear.sim.parameters import load_parameters
-
-    from ..checks import has_damper
-
-    params = load_parameters(args.params, resolve_model(args.model))
-    command = getattr(args, "command", None)
-    if command in LINEAR_ONLY_COMMANDS:
-        has_damper(params, f"`mrgear {command}`")
-    note_run(**params.provenance())
-    return params
-
-
-def load_gains(args, model):
-    """The gains of --gains (default: params/<model>.gains.toml if it exists) for a NumericModel."""
-    from mrgear.sim.gains import load_gains as read
-
-    return read(getattr(args, "gains", None), model)
-
-
-def build_controllers(names: list[str], model, gains) -> list:
-    """Each law of ``names`` (analysis.checks.build_controllers)."""
-    from ..checks import build_controllers as build
-
-    return build(names, model, gains)

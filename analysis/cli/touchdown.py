@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 
 from .options import (RESULTS, add_model_args, at_least_two, finite_float, load, name_list, nonnegative_float,
-                      nonnegative_int, parse_floats, positive_float, positive_int, resolve_model)
+                      nonnegative_int, parse_floats, positive_float, positive_int)
 
 LAWS_HELP = ("passive, constant:V, skyhook, force-tracking (default: passive for a model without MR elements; "
              "else passive, constant:5, skyhook, force-tracking)")
