@@ -117,7 +117,8 @@ def add_output_args(p: argparse.ArgumentParser, quiet_help: str = "only warnings
     """--quiet and --verbose: how much the command tells on stderr (:func:`log_level` reads them)."""
     group = p.add_mutually_exclusive_group()
     group.add_argument("--quiet", action="store_true", help=quiet_help)
-    group.add_argument("--verbose", action="store_true", help="also debug messages on stderr (steps, files, timings)")
+    group.add_argument("--verbose", action="store_true",
+                       help="also debug lines on stderr (each run's model, law, runway and step)")
 
 
 def log_level(args) -> int:
