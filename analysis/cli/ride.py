@@ -99,7 +99,7 @@ def register(sub) -> None:
     p.set_defaults(func=cmd_compare)
 
     p = sub.add_parser("tune", help="tune a law's gains (PID by default) by PSO, with a DE baseline; writes gains.toml",
-                       description="Particle swarm optimisation of a law's gains on a scenario (eqs 21-22). Writes "
+                       description="Particle swarm optimisation of a law's gains on a scenario (the fitness of the paper's eqs 21-22). Writes "
                                    "gains.toml, which --gains of simulate, compare and sweep reads back.")
     add_model_args(p, gains=True)
     p.add_argument("--scenario", type=Path, default=None, help="scenario TOML (default: scenarios/paper.toml)")
