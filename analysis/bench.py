@@ -41,7 +41,7 @@ from mrgear.sim.simulate import simulate, simulate_batch, sized
 
 from .output import atomic_output_dir, markdown_table, write_json
 
-__all__ = ["run", "measure", "write", "varied_parameters", "rms_agreement"]
+__all__ = ["run", "measure", "write", "shown", "varied_parameters", "rms_agreement"]
 
 #: s: the scenario of the first-command timing (long enough to be a real run, short enough not to dominate)
 FIRST_COMMAND_DURATION = 1.0
@@ -243,14 +243,21 @@ ROWS = [("derivation_s", "`mrgear derive` of the model's description, new proces
         ("tune_30x50_s", "PSO 30 particles x 50 iterations of the PID gains", "{:.1f} s")]
 
 
-def _shown(key: str, value) -> str:
+def shown(key: str, value) -> str:
+    """A measurement as bench.md shows it: ``key`` of :data:`ROWS` with its unit (seconds as ms where the row says).
+
+    Examples
+    --------
+    >>> shown("single_run_s", 0.0123)
+    '12.30 ms'
+    """
     fmt = next(f for k, _, f in ROWS if k == key)
     return fmt.format(value * 1e3 if fmt.endswith("ms") else value)
 
 
 def write(results: dict, out: Path) -> Path:
     """``out/bench.json`` (every number) and ``out/bench.md`` (the table a reader wants), atomically."""
-    rows = [(what, _shown(k, results[k])) for k, what, _ in ROWS if k in results]
+    rows = [(what, shown(k, results[k])) for k, what, _ in ROWS if k in results]
     context = (f"Model `{results['model']}` on {results.get('scenario', '?')} "
                f"({results.get('duration_s', 0):g} s at dt = {results.get('dt_s', 0):g} s); "
                f"drop model `{results.get('drop_model', '-')}`; {results['machine']}.")
@@ -265,6 +272,6 @@ def run(params: ModelParameters, out: Path, **options) -> dict:
     results = measure(params, **options)
     for key, what, _ in ROWS:
         if key in results:
-            print(f"{what}: {_shown(key, results[key])}")
+            print(f"{what}: {shown(key, results[key])}")
     write(results, out)
     return results

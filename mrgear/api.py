@@ -2,9 +2,13 @@
 
 Every argument is checked as the command line checks its options
 (:mod:`mrgear.analysis.checks`), so a mistake is one :class:`MrgearError` line
-here too.  Nothing is written to disk except by :meth:`Model.fmu` and
-:func:`derive`; the ``mrgear`` commands write tables and figures from the same
-computations.
+here too.  Nothing is written to disk except by :meth:`Model.fmu`, :func:`derive`
+and the entry points of the ``mrgear`` commands that write their directory
+(:meth:`Model.modal_report`, :meth:`Model.hysteresis_report`, :meth:`Model.compare`, :meth:`Model.tune_report`, :meth:`Model.freq_report`,
+:meth:`Model.sweep`, :meth:`Model.droptest`, :meth:`Model.touchdown_report`,
+:func:`validate`, :func:`report`, :func:`reproduce`): the commands parse their
+options and call this module.  Messages go to :mod:`logging` (loggers
+``mrgear.<module>``), never to stdout or stderr.
 
 Examples
 --------
@@ -19,6 +23,7 @@ Examples
 from __future__ import annotations
 
 import dataclasses
+import logging
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -30,7 +35,9 @@ from mrgear.analysis import checks
 from mrgear.sim.errors import MrgearError
 
 __all__ = ["MrgearError", "Model", "load_model", "derive", "configure", "Modes", "FrequencyResponse",
-           "HysteresisLoops", "Tuning"]
+           "HysteresisLoops", "Tuning", "validate", "report", "reproduce"]
+
+logger = logging.getLogger(__name__)
 
 #: The model every command uses when none is named.
 DEFAULT_MODEL = "aircraft10"
@@ -442,7 +449,9 @@ class Model:
         controller : str or Controller, optional
             The voltage law (see :meth:`controller`; default ``"passive"``, 0 V).
         dt : float, optional
-            Integrator step, s (default 5e-4).
+            Integrator step of the fast solver, s (default: 1e-3, halved until the runway's
+            fastest content has 8 steps per cycle, as ``mrgear simulate``; the reference
+            solver chooses its own steps and refuses one).
         solver : {"fast", "reference"}
             The compiled kernel, or scipy's ``solve_ivp`` Radau (constant voltages only).
         duration : float, optional
@@ -474,13 +483,17 @@ class Model:
         ...
         mrgear.sim.errors.MrgearError: dt -1: expected a positive number
         """
-        from mrgear.sim.simulate import DEFAULT_DT, simulate
+        from mrgear.sim.simulate import DEFAULT_DT, MIN_STEPS_PER_CYCLE, default_dt, simulate
 
-        dt = DEFAULT_DT if dt is None else checks.positive(dt, "dt")
+        dt = None if dt is None else checks.positive(dt, "dt")
         if solver not in ("fast", "reference"):
             raise MrgearError(f"solver {solver!r}: one of fast, reference")
         law = self.controller(controller)
-        return simulate(self.params, self.scenario(scenario, duration), law, dt=dt, solver=solver, energy=energy)
+        found = self.scenario(scenario, duration)
+        if dt is None and solver == "fast" and default_dt([found]) < DEFAULT_DT:
+            logger.info("step %g s instead of %g s: the runway's fastest content needs %d steps per cycle",
+                        default_dt([found]), DEFAULT_DT, MIN_STEPS_PER_CYCLE)
+        return simulate(self.params, found, law, dt=dt, solver=solver, energy=energy)
 
     def tune(self, scenario=None, law: str = "pid", particles: int = 30, iterations: int = 50, seed: int = 0,
              duration: float | None = None, progress: bool = False) -> Tuning:
@@ -571,10 +584,12 @@ class Model:
         ['body', 'wheel']
         """
         from mrgear.analysis import modal
+        from mrgear.sim.linear import linear_view
 
         checks.viscous(damper_viscous, "damper_viscous")
-        undamped = modal.natural_frequencies(self.numeric)
-        damped = modal.damped_modes(self.numeric, self.params, viscous=damper_viscous)
+        view = linear_view(self.params)  # tires and struts at their static state, as `mrgear modal`
+        undamped = modal.natural_frequencies(view)
+        damped = modal.damped_modes(view, self.params, viscous=damper_viscous)
         return Modes(undamped.omega, undamped.shapes, list(undamped.labels), self.coordinates, damped.poles,
                      damped.omega, damped.zeta)
 
@@ -618,10 +633,11 @@ class Model:
         checks.band(fmin, fmax)
         points = checks.whole(points, "points", 2)
         weights = tire_weights(self.numeric, tires)
+        model = fr.linear_view(self.params)  # tires and struts at their static state, as `mrgear freq`
         if view == "structural":
-            system = fr.linear_system(self.numeric, fr.structural_damping(self.params, voltage))
+            system = fr.linear_system(model, fr.structural_damping(self.params, voltage, model))
         elif view == "small-signal":
-            system = fr.linear_system(self.numeric, small_signal=self.params, voltage=voltage)
+            system = fr.linear_system(model, small_signal=self.params, voltage=voltage)
         else:
             raise MrgearError(f"view {view!r}: one of structural, small-signal")
         freqs = np.logspace(np.log10(fmin), np.log10(fmax), points)
@@ -748,7 +764,7 @@ class Model:
 
     def touchdown(self, sink: float = 3.05, nose_up: float = 6.0, roll: float = 0.0,
                   controllers: Sequence[str] | None = None, lift: float | None = None, clearance: float = 0.0,
-                  duration: float = 1.0) -> list:
+                  duration: float = 1.0, scenario=None) -> list:
         """An aircraft drop model's landing impact with each touchdown law (``mrgear touchdown``).
 
         Parameters
@@ -767,6 +783,9 @@ class Model:
             Height of the lowest tire above the ground at t = 0, m, >= 0.
         duration : float
             Length of the run, s.
+        scenario : str, Path or Scenario, optional
+            Its runway lies under the tires: the touchdown followed by the roll-out
+            (see :meth:`scenario`; default: a flat, still ground).
 
         Returns
         -------
@@ -781,8 +800,6 @@ class Model:
         >>> round(run.summary()["load_factor"], 2)
         1.68
         """
-        import numpy as _np
-
         from mrgear.sim import drop as D
 
         sink = checks.positive(sink, "sink")
@@ -792,9 +809,15 @@ class Model:
         clearance = checks.nonnegative(clearance, "clearance")
         duration = checks.positive(duration, "duration")
         setup = D.setup(self.params, lift)
-        case = D.DropCase(sink, pitch=D.nose_up_pitch(setup, nose_up), roll=float(_np.radians(roll)),
+        case = D.DropCase(sink, pitch=D.nose_up_pitch(setup, nose_up), roll=D.roll_angle(setup, roll),
                           clearance=clearance)
-        return D.run_drops(setup, [case], self._drop_laws(setup, controllers), duration=duration)
+        rollout = None if scenario is None else self.scenario(scenario)
+        runway = None if rollout is None else rollout.runway
+        from mrgear.analysis.droptest import rollout_speed
+
+        lift_speed = None if rollout is None else rollout_speed(rollout)  # the lift follows the speed squared
+        return D.run_drops(setup, [case], self._drop_laws(setup, controllers), duration=duration, runway=runway,
+                           lift_speed=lift_speed)
 
     def _drop_laws(self, setup, controllers):
         from mrgear.sim import drop as D
@@ -854,3 +877,501 @@ class Model:
             clearance=checks.nonnegative(clearance, "clearance"))
         start = start_case(options, self.params)
         return _described(build_fmu, self.params, Path(out), cosim=cosim, description=self.description, start=start)
+
+    # ------------------------------------------------------------------ the commands' directories
+    #
+    # What each `mrgear` command writes, as one call: the command parses its
+    # options and calls these.  Each writes its directory atomically (a failed
+    # run leaves the earlier results as they were) and returns what it printed
+    # its lines from.
+
+    def modal_report(self, out: str | Path, damper_viscous: float | None = None) -> dict:
+        """Modal analysis written to ``out/``: CSV and Markdown tables and a mode-shape figure (``mrgear modal``).
+
+        Parameters
+        ----------
+        out : str or Path
+            Output directory.
+        damper_viscous : float, optional
+            Viscous coefficient of each MR damper for the damped modes, before gear
+            force scaling, N s/m, >= 0 (default: ``c0a`` of the parameter file).
+
+        Returns
+        -------
+        dict
+            ``omega_rad_s`` and ``labels`` of the undamped modes (what :meth:`modes` gives).
+
+        Examples
+        --------
+        >>> import mrgear
+        >>> mrgear.load_model("quarter_car").modal_report("results/modal", damper_viscous=-1)
+        Traceback (most recent call last):
+        ...
+        mrgear.sim.errors.MrgearError: damper_viscous -1: a viscous coefficient must not be negative
+        """
+        from mrgear.analysis import modal_report
+
+        checks.viscous(damper_viscous, "damper_viscous")
+        return modal_report.run(self.params, Path(out), viscous=damper_viscous)
+
+    def hysteresis_report(self, out: str | Path, freq: float = 2.0, amp: float = 0.005,
+                          voltages: Sequence[float] = (0.0, 2.0, 4.0), cycles: int = 5,
+                          x0: float | None = None) -> list[dict]:
+        """The damper's loops written to ``out/``: figures, their CSVs and ``peaks.csv`` (``mrgear hysteresis``).
+
+        Parameters
+        ----------
+        out : str or Path
+            Output directory.
+        freq : float
+            Stroke frequency, Hz.
+        amp : float
+            Stroke amplitude, m.
+        voltages : sequence of float
+            Voltages, V, each in [0, 5].
+        cycles : int
+            Cycles to run; the last is reported.
+        x0 : float, optional
+            Accumulator preload, m (default: the parameter file's).
+
+        Returns
+        -------
+        list of dict
+            Per voltage: ``voltage_V``, ``f_max_N``, ``f_min_N``, ``energy_per_cycle_J`` (as :meth:`hysteresis`).
+
+        Examples
+        --------
+        >>> import mrgear
+        >>> mrgear.load_model("aircraft10").hysteresis_report("results/hysteresis", voltages=[0, 6])
+        Traceback (most recent call last):
+        ...
+        mrgear.sim.errors.MrgearError: voltages [6.0]: every voltage must be in [0, 5] V (the range every law is clipped to)
+        """
+        from mrgear.analysis import hysteresis
+
+        checks.has_damper(self.params, "hysteresis_report()")
+        damper = self.params.damper
+        if x0 is not None:
+            damper = dataclasses.replace(damper, x0=checks.finite(x0, "x0"))
+        voltages = checks.voltages(voltages)
+        return hysteresis.run(damper, Path(out), freq, amp, voltages, cycles)
+
+    def compare(self, out: str | Path, scenario=None, controllers: Sequence[str] = ("passive", "pid", "fuzzy")) -> dict:
+        """Run several voltage laws on one scenario and write ``out/`` (``mrgear compare``).
+
+        Parameters
+        ----------
+        out : str or Path
+            Output directory: a figure and CSV per shown coordinate, voltages, forces,
+            runway, ``metrics.csv`` (and the paper's claims for the paper's model).
+        scenario : str, Path or Scenario, optional
+            The runway (see :meth:`scenario`; default ``"paper"``).
+        controllers : sequence of str
+            The laws (see :meth:`controller`), none twice.
+
+        Returns
+        -------
+        dict
+            ``claims`` (the paper's claims checked, empty for another model), ``metrics``
+            (the rows of ``metrics.csv``) and ``figures`` (their file stems).
+
+        Examples
+        --------
+        >>> import mrgear
+        >>> mrgear.load_model("quarter_car").compare("results/compare", controllers=["passive", "passive"])
+        Traceback (most recent call last):
+        ...
+        mrgear.sim.errors.MrgearError: controllers named twice: ['passive']
+        """
+        from mrgear.analysis import compare
+
+        laws = checks.build_controllers(controllers, self.numeric, self.gains)
+        return compare.run(self.params, self.scenario(scenario), laws, Path(out))
+
+    def tune_report(self, out: str | Path, scenario=None, law: str = "pid", particles: int = 30,
+                    iterations: int = 50, seed: int = 0, with_de: bool = True, progress: bool = False) -> dict:
+        """Tune a law's gains by PSO and write ``out/`` with ``gains.toml`` and ``tune.md`` (``mrgear tune``).
+
+        Parameters
+        ----------
+        out : str or Path
+            Output directory.
+        scenario : str, Path or Scenario, optional
+            The runway (default ``"paper"``).
+        law : {"pid", "fuzzy", "skyhook-continuous", "hybrid", "lqr"}
+            The law to tune.
+        particles, iterations, seed : int
+            The swarm's size (>= 2), iterations (>= 1) and random seed (>= 0).
+        with_de : bool
+            For ``pid``: also the differential-evolution baseline.
+        progress : bool
+            Show progress bars.
+
+        Returns
+        -------
+        dict
+            The tuning's summary: ``best_fitness``, ``elapsed_s`` and, for ``pid``,
+            ``pso_best_fitness``, ``reference_fitness``, ``de_best_fitness``, ``best_by``.
+
+        Examples
+        --------
+        >>> import mrgear
+        >>> mrgear.load_model("quarter_car").tune_report("results/tune", particles=1)
+        Traceback (most recent call last):
+        ...
+        mrgear.sim.errors.MrgearError: particles 1: expected a whole number >= 2
+        """
+        from mrgear.analysis import tune
+        from mrgear.sim.pso import PSOSettings
+
+        settings = PSOSettings(particles=checks.whole(particles, "particles", 2),
+                               iterations=checks.whole(iterations, "iterations", 1),
+                               seed=checks.whole(seed, "seed", 0))
+        found = self.scenario(scenario)
+        if law != "pid":
+            return tune.run_law(self.params, found, law, settings, Path(out), self.gains, progress=progress)
+        return tune.run(self.params, found, settings, Path(out), self.gains, with_de=with_de, progress=progress)
+
+    def freq_report(self, out: str | Path, voltage: float = 0.0, amplitude: float = 0.005, fmin: float = 0.2,
+                    fmax: float = 25.0, points: int = 28, tires: str = "all", sine_duration: float = 60.0,
+                    outputs: Sequence[str] | None = None, progress: bool = False) -> dict:
+        """Linear views against the nonlinear stepped-sine response, written to ``out/`` (``mrgear freq``).
+
+        Parameters
+        ----------
+        out : str or Path
+            Output directory.
+        voltage : float
+            MR voltage, V, in [0, 5].
+        amplitude : float
+            Ground amplitude of the stepped sine, m.
+        fmin, fmax : float
+            Frequency band, Hz, 0 < fmin < fmax.
+        points : int
+            Stepped-sine frequencies.
+        tires : str
+            ``"all"``, a runway input or a force element (the tire under it) alone.
+        sine_duration : float
+            Length of each stepped-sine run, s, at least 3.
+        outputs : sequence of str, optional
+            The detailed comparisons' outputs: coordinates, and ``<coordinate>_acc`` for an acceleration
+            (default: by role, :func:`mrgear.analysis.freq_report.default_outputs`).
+        progress : bool
+            Show progress bars.
+
+        Returns
+        -------
+        dict
+            The summary; ``amplitude_study`` holds per amplitude (m) the small-signal and
+            structural estimates and the stepped sine's position between them.
+
+        Examples
+        --------
+        >>> import mrgear
+        >>> mrgear.load_model("quarter_car").freq_report("results/freq", voltage=7)
+        Traceback (most recent call last):
+        ...
+        mrgear.sim.errors.MrgearError: voltage 7.0: must be in [0, 5] V
+        """
+        from mrgear.analysis import freq_report
+        from mrgear.analysis.stepped_sine import tire_weights
+
+        checks.band(fmin, fmax)
+        checks.voltage(checks.finite(voltage, "voltage"), "voltage")
+        tire_weights(self.numeric, tires)  # refuse an unknown selection before any work
+        return freq_report.run(self.params, Path(out), voltage=voltage, amplitude=amplitude, fmin=fmin, fmax=fmax,
+                               sine_points=points, progress=progress, tires=tires, sine_duration=sine_duration,
+                               outputs=None if outputs is None else list(outputs))
+
+    def sweep(self, out: str | Path, controllers: Sequence[str] = ("passive", "pid", "fuzzy", "skyhook", "hybrid"),
+              speeds: Sequence[float] = (5.0, 10.0, 20.0), runway_classes: Sequence[str] = ("A", "B", "C"),
+              seeds: int = 2, vary: Sequence[str] = (), duration: float = 8.0, scheduler: str | None = None,
+              progress: bool = False, names: tuple[str, str] = ("speeds", "vary")) -> list[dict]:
+        """Ride-comfort sweep: laws x speeds x ISO 8608 runways x realisations, into ``out/`` (``mrgear sweep``).
+
+        Resumable: the runs already in ``out``'s ledger are not run again.
+
+        Parameters
+        ----------
+        out : str or Path
+            Output directory.
+        controllers : sequence of str
+            The laws, none twice.
+        speeds : sequence of float
+            Taxi speeds, m/s, each > 0.
+        runway_classes : sequence of str
+            ISO 8608 classes A-H.
+        seeds : int
+            Runway realisations per case.
+        vary : sequence of str
+            Parameter variations ``"NAME=F1,F2"``: also run with NAME multiplied by each factor.
+        duration : float
+            Length of each run, s.
+        scheduler : str, optional
+            A Dask scheduler address (default: run locally on all cores).
+        progress : bool
+            Show a progress bar.
+        names : (str, str)
+            How the caller spells ``speeds`` and ``vary`` in its error messages.
+
+        Returns
+        -------
+        list of dict
+            One row per run.
+
+        Examples
+        --------
+        >>> import mrgear
+        >>> mrgear.load_model("quarter_car").sweep("results/sweep", controllers=["passive"], speeds=[0])
+        Traceback (most recent call last):
+        ...
+        mrgear.sim.errors.MrgearError: speeds [0.0]: taxi speeds must be positive (m/s)
+        """
+        from mrgear.analysis import sweep
+
+        controllers = [controllers] if isinstance(controllers, str) else list(controllers)
+        checks.build_controllers(controllers, self.numeric, self.gains)  # fail early on a bad name or missing gains
+        classes = checks.runway_classes(runway_classes)
+        checks.speeds(speeds, names[0])
+        variations = checks.variations(self.params, vary, names[1])
+        return sweep.run(Path(out), self.params, controllers, speeds, classes, seeds, variations, duration,
+                         self.gains, scheduler, progress=progress)
+
+    def droptest(self, out: str | Path, sink: Sequence[float] = (3.05, 3.66), controllers: Sequence[str] | None = None,
+                 lift: float | None = None, duration: float = 1.0, dt: float | None = None, tune: dict | None = None,
+                 clearance: float = 0.0) -> list[dict]:
+        """Drop tests at each sink speed with each law, written to ``out/`` (``mrgear droptest``).
+
+        Parameters
+        ----------
+        out : str or Path
+            Output directory: time histories, load-stroke curves, ``summary.csv``.
+        sink : sequence of float
+            Sink speeds, m/s, each >= 0.
+        controllers : sequence of str, optional
+            Touchdown laws (see :meth:`drop`).
+        lift : float, optional
+            Lift factor, lift = ``lift`` x weight, >= 0 (default: the parameter file's).
+        duration : float
+            Length of each drop, s.
+        dt : float, optional
+            Integrator step, s (default 5e-5).
+        clearance : float
+            Height of the lowest tire above the ground at t = 0, m, >= 0.
+        tune : dict, optional
+            ``{"particles", "iterations", "seed"}``: first tune the force-tracking law by
+            PSO on these sink speeds and write ``gains.toml``.
+
+        Returns
+        -------
+        list of dict
+            The summary row of each drop (sim.drop.SUMMARY_COLUMNS).
+
+        Examples
+        --------
+        >>> import mrgear
+        >>> mrgear.load_model("droprig").droptest("results/droptest", dt=-1)
+        Traceback (most recent call last):
+        ...
+        mrgear.sim.errors.MrgearError: dt -1: expected a positive number
+        """
+        from mrgear.analysis import droptest
+        from mrgear.sim import drop as D
+
+        sinks = [checks.nonnegative(s, "sink") for s in checks.numbers(sink, "sink")]
+        lift = None if lift is None else checks.nonnegative(lift, "lift")
+        dt = D.DEFAULT_DT if dt is None else checks.positive(dt, "dt")
+        tuned, model = None, self
+        if tune is not None:  # the drops then run with the tuned force-tracking gains
+            tuned, gains = droptest.tune_drops(self.params, sinks, tune, lift)
+            model = Model(self.params, self.numeric, gains, self.description)
+        results = model.drop(sinks, controllers, lift=lift, clearance=clearance, duration=duration, dt=dt)
+        return droptest.write_droptest(Path(out), self.params, results, sinks, lift=lift, duration=duration,
+                                       tuned=tuned, tune=tune)
+
+    def touchdown_report(self, out: str | Path, sink: float = 3.05, nose_up: float = 6.0, roll: float = 0.0,
+                         controllers: Sequence[str] | None = None, lift: float | None = None, duration: float = 1.0,
+                         clearance: float = 0.0, tune: dict | None = None, scenario=None) -> list[dict]:
+        """A landing impact with each law, written to ``out/`` (``mrgear touchdown``).
+
+        Parameters
+        ----------
+        out : str or Path
+            Output directory: gear loads, attitude, occupant accelerations, histories.
+        sink : float
+            Sink speed, m/s, > 0.
+        nose_up : float
+            Attitude, degrees nose up (the main gears touch first).
+        roll : float
+            Roll coordinate at touchdown, degrees, the model's sign convention.
+        controllers : sequence of str, optional
+            Touchdown laws (see :meth:`drop`).
+        lift : float, optional
+            Lift factor, >= 0 (default: the parameter file's).
+        duration : float
+            Length of the run, s.
+        clearance : float
+            Height of the lowest tire above the ground at t = 0, m, >= 0.
+        tune : dict, optional
+            ``{"particles", "iterations", "seed"}``: first tune the force-tracking law on this touchdown.
+        scenario : str, Path or Scenario, optional
+            Its runway lies under the tires: the touchdown followed by the roll-out (default: flat ground).
+
+        Returns
+        -------
+        list of dict
+            One summary row per law.
+
+        Examples
+        --------
+        >>> import mrgear
+        >>> mrgear.load_model("aircraft10_touchdown").touchdown_report("results/touchdown", sink=0)
+        Traceback (most recent call last):
+        ...
+        mrgear.sim.errors.MrgearError: sink 0: expected a positive number
+        """
+        from mrgear.analysis import droptest
+
+        sink = checks.positive(sink, "sink")
+        nose_up = checks.finite(nose_up, "nose_up")
+        roll = checks.finite(roll, "roll")
+        lift = None if lift is None else checks.nonnegative(lift, "lift")
+        duration = checks.positive(duration, "duration")
+        clearance = checks.nonnegative(clearance, "clearance")
+        tuned, model = None, self
+        if tune is not None:  # the landings then run with the tuned force-tracking gains
+            tuned, gains = droptest.tune_touchdown(self.params, sink, nose_up, roll, tune, lift, clearance, duration)
+            model = Model(self.params, self.numeric, gains, self.description)
+        results = model.touchdown(sink, nose_up, roll, controllers, lift=lift, clearance=clearance, duration=duration,
+                                  scenario=scenario)
+        return droptest.write_touchdown(Path(out), self.params, results, sink, nose_up, roll, tuned=tuned, tune=tune,
+                                        scenario=None if scenario is None else self.scenario(scenario))
+
+    def bench(self, batch_runs: int = 200, repeats: int = 20, skip_reference: bool = False, tune: bool = False,
+              drop_model: str | None = "droprig_mr", first: bool = True, scenario: str | Path | None = None,
+              drop_params: str | Path | None = None) -> dict:
+        """Time the simulation core and its agreement with scipy Radau (what ``mrgear bench`` measures).
+
+        Nothing is written; ``mrgear.analysis.bench.write(results, out)`` writes ``bench.md`` and ``bench.json``.
+
+        Parameters
+        ----------
+        batch_runs : int
+            Runs in the parallel batch.
+        repeats : int
+            Repeats of the single run; the best is kept.
+        skip_reference : bool
+            Skip the scipy reference run.
+        tune : bool
+            Also time a 30 x 50 PSO tuning of the PID gains.
+        drop_model : str, optional
+            The drop model of the timed 1 s drop (None: no drop).
+        first : bool
+            Time ``mrgear derive`` of the model's description and ``mrgear simulate`` in new processes, with
+            an empty and a warm kernel cache.
+        scenario : str or Path, optional
+            Scenario TOML (default: scenarios/paper.toml).
+        drop_params : str or Path, optional
+            Parameter file of the drop model (default: its params/<name>.toml).
+
+        Returns
+        -------
+        dict
+            Every measurement, its unit in its name (``..._s``, ``..._rel``).
+
+        Examples
+        --------
+        >>> import mrgear
+        >>> mrgear.load_model("quarter_car").bench(repeats=0)
+        Traceback (most recent call last):
+        ...
+        mrgear.sim.errors.MrgearError: repeats 0: expected a whole number >= 1
+        """
+        from mrgear.analysis import bench
+
+        batch_runs = checks.whole(batch_runs, "batch_runs")
+        repeats = checks.whole(repeats, "repeats")
+        return bench.measure(self.params, batch_runs=batch_runs, repeats=repeats, skip_reference=skip_reference,
+                             tune=tune, drop_model=drop_model, first=first,
+                             scenario_file=None if scenario is None else Path(scenario), description=self.description,
+                             drop_params=None if drop_params is None else Path(drop_params))
+
+
+def validate(drops: str | Path | None = None, out: str | Path = "results/validate", reference: bool = True,
+             sensitivity: bool = True, dt: float | None = None) -> dict:
+    """A gear model's drops beside published drop-test measurements, written to ``out/`` (``mrgear validate``).
+
+    Parameters
+    ----------
+    drops : str or Path, optional
+        A drops file (default: NASA TM X-3561's level drops, ``scenarios/tm_x_3561_drops.toml``).
+    out : str or Path
+        Output directory: ``validation.csv``, ``sensitivity.csv``, figures, ``summary.md``.
+    reference : bool
+        Also the reference solver (about 5 s a drop).
+    sensitivity : bool
+        Also the sweep of every assumed value over its range.
+    dt : float, optional
+        Integrator step, s (default 5e-5).
+
+    Returns
+    -------
+    dict
+        ``rows``: per drop, the stroke beside the measured one and the peak acceleration.
+
+    Examples
+    --------
+    >>> import mrgear
+    >>> mrgear.validate(dt=0)
+    Traceback (most recent call last):
+    ...
+    mrgear.sim.errors.MrgearError: dt 0: expected a positive number
+    """
+    from mrgear.analysis import validation
+
+    dt = validation.VALIDATION_DT if dt is None else checks.positive(dt, "dt")
+    return validation.validate(drops, Path(out), reference=reference, sensitivity=sensitivity, dt=dt)
+
+
+def report(results: str | Path = "results") -> Path:
+    """Assemble ``results/REPORT.md`` from the results present (``mrgear report``).
+
+    Parameters
+    ----------
+    results : str or Path
+        The results directory; ``REPORT.md`` is written into it (replaced as a whole).
+
+    Returns
+    -------
+    Path
+        The report written.
+
+    Examples
+    --------
+    >>> import mrgear, tempfile
+    >>> mrgear.report(tempfile.mkdtemp()).name      # no results yet: a report that says so
+    'REPORT.md'
+    """
+    from mrgear.analysis import report as assemble
+
+    return assemble.write(results)
+
+
+def reproduce(out: str | Path = "results", quick: bool = False) -> None:
+    """The whole paper reproduction into ``out`` (``mrgear reproduce``, what ``make reproduce`` runs).
+
+    Parameters
+    ----------
+    out : str or Path
+        Results directory.
+    quick : bool
+        Smaller tuning and sweep budgets (for a fast look).
+
+    Examples
+    --------
+    >>> import mrgear
+    >>> mrgear.reproduce("results", quick=True)     # doctest: +SKIP
+    """
+    from mrgear.analysis import reproduce as recipe
+
+    recipe.run(Path(out), quick=quick)
