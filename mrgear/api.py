@@ -503,8 +503,9 @@ class Model:
         ----------
         scenario : str, Path or Scenario, optional
             The runway (default ``"paper"``).
-        law : {"pid", "skyhook-continuous", "hybrid", "lqr"}
-            The law to tune.
+        law : {"pid", "fuzzy", "skyhook-continuous", "hybrid", "lqr"}
+            The law to tune (fuzzy: its universes' scales and output range per MR element, from its sized
+            scales).
         particles : int
             Swarm size, at least 2.
         iterations : int
@@ -537,7 +538,7 @@ class Model:
         from mrgear.sim.simulate import sized
         from mrgear.sim.tuning import pid_box, tune_law, tune_pid
 
-        tunable = ("pid", "skyhook-continuous", "hybrid", "lqr")
+        tunable = ("pid", "fuzzy", "skyhook-continuous", "hybrid", "lqr")
         if law not in tunable:
             raise MrgearError(f"law {law!r}: tunable laws are {', '.join(tunable)}")
         settings = PSOSettings(particles=checks.whole(particles, "particles", 2),

@@ -137,7 +137,7 @@ BAD_CALLS = [
     (lambda m: m.simulate("bump", duration=-1), "duration -1: expected a positive number"),
     (lambda m: m.tune(particles=1), "particles 1: expected a whole number >= 2"),
     (lambda m: m.tune(seed=-1), "seed -1: expected a whole number >= 0"),
-    (lambda m: m.tune(law="fuzzy"), "law 'fuzzy': tunable laws are"),
+    (lambda m: m.tune(law="skyhook"), "law 'skyhook': tunable laws are"),
     (lambda m: m.drop(), "is not a drop model"),
     (lambda m: m.fmu("x.zip"), "an FMU file name ends in .fmu"),
     (lambda m: m.fmu("x.fmu", nose_up=3), "give sink too"),
@@ -351,3 +351,11 @@ def test_library_functions_refuse_bad_counts_and_settings(tmp_path, params):
     with pytest.raises(mrgear.MrgearError, match="clearances"):
         D.run_drops(setup, [D.DropCase(3.0, clearance=-0.1)], [D.law("passive", setup)])
     assert not any(tmp_path.iterdir())
+
+
+def test_the_api_tunes_the_fuzzy_law_as_the_command_does():
+    model = mrgear.load_model("quarter_car")
+    tuning = model.tune("bump", law="fuzzy", particles=3, iterations=1)
+    assert tuning.law == "fuzzy" and tuning.names == ["log10_x_scale_mr", "log10_v_scale_mr", "vmax_mr"]
+    assert np.isfinite(tuning.fitness) and tuning.fitness > 0
+    assert set(tuning.gains.per_force["mr"]) == {"x_scale", "v_scale", "vmax"}
