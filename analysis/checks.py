@@ -173,10 +173,15 @@ def resolve_model(text: str | Path) -> str:
     FILE.toml`, with ``--generated DIR`` when one is in use).
     """
     from mrgear import generated
+    from mrgear.derive.freshness import current_model_name
+
+    text = str(text)
+    quick = current_model_name(text)  # the usual case, answered from hashes without importing SymPy
+    if quick is not None:
+        return quick
     from mrgear.derive.codegen import staleness
     from mrgear.derive.description import MODELS_DIR, load_model, refuse_shipped_name
 
-    text = str(text)
     path = Path(text)
     is_file = path.suffix == ".toml"
     if not is_file and not (MODELS_DIR / f"{text}.toml").is_file():

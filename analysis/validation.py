@@ -37,13 +37,11 @@ from mrgear.sim.errors import MrgearError
 from mrgear.sim.force_elements import ElementParameterError, element_params
 from mrgear.sim.model import load_generated
 from mrgear.sim.parameters import ParameterError, load_parameters
-from mrgear.sim.reference import integrate, outputs
 from mrgear.sim.road import SCENARIOS_DIR
 from mrgear.sim.tomlfile import control_character, read_toml
 
 from .output import (atomic_output_dir, display_path, markdown_code, markdown_table, markdown_text, write_csv,
                      write_json)
-from .plotting import plt, save
 
 #: the shipped drops file
 DEFAULT_DROPS = SCENARIOS_DIR / "tm_x_3561_drops.toml"
@@ -287,6 +285,8 @@ def _outcome(spec, t, compression, position, velocity, acceleration, sink, balan
 
 def run_reference(spec: DropsFile, params, outcomes: list[Outcome]) -> list[Outcome]:
     """The same drops on the reference solver (scipy Radau, rtol 1e-10), at the core's record times."""
+    from mrgear.sim.reference import integrate, outputs  # scipy: imported when a reference runs
+
     drop = with_lift_force(params, spec.lift_force)
     out = []
     for measured, fast in zip(spec.drops, outcomes):
@@ -387,6 +387,8 @@ def _sensitivity_table(spec: DropsFile, params, nominal: list[Outcome], sweep) -
 
 
 def _figures(spec: DropsFile, nominal: list[Outcome], refs, sweep, tmp: Path) -> None:
+    from .plotting import plt, save
+
     # stroke time histories beside the measured peaks (and the reference solver's points)
     fig, ax = plt.subplots(figsize=(7.5, 5))
     names, cols = [], []

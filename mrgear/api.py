@@ -25,6 +25,7 @@ from __future__ import annotations
 import dataclasses
 import logging
 import math
+import os
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Sequence
@@ -49,13 +50,15 @@ class DescriptionError(MrgearError, ValueError):
 
 def _described(call, *args, **kwargs):
     """``call(*args, **kwargs)`` with a description's or a generated module's error as one MrgearError line."""
-    from mrgear.derive.description import ModelDescriptionError
-    from mrgear.generated import EditedModuleError
-
     try:
         return call(*args, **kwargs)
-    except (ModelDescriptionError, EditedModuleError) as err:
-        raise DescriptionError(" ".join(str(err).split())) from None
+    except ValueError as err:  # both errors are ValueErrors; the description's module (SymPy) only when one is raised
+        from mrgear.derive.description import ModelDescriptionError
+        from mrgear.generated import EditedModuleError
+
+        if isinstance(err, (ModelDescriptionError, EditedModuleError)):
+            raise DescriptionError(" ".join(str(err).split())) from None
+        raise
 
 
 def configure(cache_dir: str | Path | None = None, backend: str | None = None) -> None:
@@ -84,9 +87,12 @@ def configure(cache_dir: str | Path | None = None, backend: str | None = None) -
 
         set_cache_dir(cache_dir)
     if backend is not None:
-        import matplotlib
+        import sys
 
-        matplotlib.use(backend)
+        if "matplotlib" in sys.modules:
+            sys.modules["matplotlib"].use(backend)
+        else:  # matplotlib reads it when it is first imported: a command that draws nothing never imports it
+            os.environ["MPLBACKEND"] = backend
 
 
 def derive(model: str | Path, out_dir: str | Path | None = None) -> list[Path]:

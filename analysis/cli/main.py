@@ -146,7 +146,6 @@ def _stopped_message(command: str, what: str) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     """Run `mrgear` with ``argv`` (default: the process's arguments); return the exit code."""
-    from mrgear.derive.description import ModelDescriptionError
     from mrgear.sim.atomic import Terminated, check_output, end_run, output_lock, start_run, termination_requested
 
     from mrgear.api import configure
@@ -179,7 +178,14 @@ def main(argv: list[str] | None = None) -> int:
                 args.func(args)
             if termination_requested():
                 raise Terminated()
-        except (MrgearError, ModelDescriptionError) as err:
+        except MrgearError as err:
+            print(f"mrgear {args.command}: error: {one_line(err)}", file=sys.stderr)
+            return 1
+        except ValueError as err:  # a malformed description (its module imports SymPy: only when one is raised)
+            from mrgear.derive.description import ModelDescriptionError
+
+            if not isinstance(err, ModelDescriptionError):
+                raise
             print(f"mrgear {args.command}: error: {one_line(err)}", file=sys.stderr)
             return 1
         except OSError as err:  # a file system's refusal that no check foresaw: still one line
