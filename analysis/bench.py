@@ -21,6 +21,7 @@ in a test: speed is a measurement, not a pass/fail property.
 
 from __future__ import annotations
 
+import logging
 import os
 import platform
 import re
@@ -40,6 +41,8 @@ from mrgear.sim.road import SCENARIOS_DIR
 from mrgear.sim.simulate import simulate, simulate_batch, sized
 
 from .output import atomic_output_dir, markdown_table, write_json
+
+logger = logging.getLogger(__name__)
 
 __all__ = ["run", "measure", "write", "shown", "varied_parameters", "rms_agreement"]
 
@@ -268,10 +271,10 @@ def write(results: dict, out: Path) -> Path:
 
 
 def run(params: ModelParameters, out: Path, **options) -> dict:
-    """:func:`measure`, print the table, :func:`write`; returns the measurements."""
+    """:func:`measure`, log the table, :func:`write`; returns the measurements."""
     results = measure(params, **options)
     for key, what, _ in ROWS:
         if key in results:
-            print(f"{what}: {shown(key, results[key])}")
+            logger.info(f"{what}: {shown(key, results[key])}")
     write(results, out)
     return results

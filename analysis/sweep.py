@@ -22,8 +22,8 @@ from __future__ import annotations
 
 import hashlib
 import json
+import logging
 import math
-import sys
 from dataclasses import asdict, dataclass
 from itertools import product
 from pathlib import Path
@@ -42,6 +42,8 @@ from mrgear.sim.simulate import DEFAULT_RECORD_RATE, default_dt, simulate_batch
 from .comfort import WK, comfort
 from .output import atomic_output_dir, markdown_code, markdown_table, markdown_text, one_line, write_csv
 from .plotting import plt, save, style_for
+
+logger = logging.getLogger(__name__)
 
 CHUNK = 12
 
@@ -271,8 +273,8 @@ def read_ledger(ledger: Path, keys: list[str] | None = None) -> dict[str, dict]:
         ledger.write_text("".join(g + "\n" for g in good))
         if dropped != [len(lines)]:  # more than the torn last line of a killed write: say so
             shown = ", ".join(map(str, dropped[:5])) + (", ..." if len(dropped) > 5 else "")
-            print(f"mrgear sweep: note: dropped {len(dropped)} unreadable row(s) of {ledger} (line(s) {shown}); "
-                  "their runs are redone", file=sys.stderr)
+            logger.warning(f"sweep: dropped {len(dropped)} unreadable row(s) of {ledger} (line(s) {shown}); "
+                           "their runs are redone")
     return done
 
 
@@ -344,9 +346,9 @@ def run(out: Path, params: ModelParameters, controllers, speeds, classes, seeds:
     ledger = out.parent / f".{out.name}.ledger-{_config_hash(cases, setup)}.jsonl"
     others = [p for p in out.parent.glob(f".{out.name}.ledger-*.jsonl") if p != ledger]
     if others:
-        print(f"mrgear sweep: note: {len(others)} unfinished sweep(s) of other settings (model, parameters, gains, "
-              f"cases, options or code) beside {out}; their rows are not reused: {', '.join(p.name for p in others)}",
-              file=sys.stderr)
+        logger.warning(f"sweep: {len(others)} unfinished sweep(s) of other settings (model, parameters, gains, "
+                       f"cases, options or code) beside {out}; their rows are not reused: "
+                       f"{', '.join(p.name for p in others)}")
     rows = execute(cases, setup, scheduler, ledger, progress)
     summary = summarise(rows, comfort_signal, accs)
     with atomic_output_dir(out) as tmp:
