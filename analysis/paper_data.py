@@ -1,4 +1,9 @@
-"""The paper's study (analysis/paper/*.toml): printed values, figure numbering, and which model it fits.
+"""The paper's study (analysis/paper/): printed values, figure numbering, and which model it fits.
+
+The folder holds everything of the paper: the study file (``aircraft10.toml``),
+its claims as data (``claims.toml``, checked by analysis.claims), its line
+styles (``line_styles.toml``, read by analysis.plotting), the report's
+introduction (``report_intro.md``), the errata and the project's account of it.
 
 A study file names the model it belongs to and that model's coordinates, force
 elements and runway inputs.  :func:`study_for` returns the study only while a
@@ -10,7 +15,7 @@ and an edited copy of it gets the generic outputs instead.
 from __future__ import annotations
 
 import tomllib
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -43,6 +48,7 @@ class Study:
     scenario: str  # the scenario its claims are about
     printed: PrintedModel
     figures: dict[str, tuple[str, str]]  # key -> (file stem, title)
+    notes: dict[str, str] = field(default_factory=dict)  # key -> the paper's words for an output
 
     def figure(self, key: str, stem: str, title: str) -> tuple[str, str]:
         """The paper's (stem, title) for figure ``key``, or the generic ones given."""
@@ -74,13 +80,16 @@ def _study(path: Path, raw: dict) -> Study:
         equation_of_row=raw["equation_of_row"],
     )
     figures = {k: (v[0], v[1]) for k, v in raw.get("figures", {}).items()}
-    return Study(path.stem, raw["model"], raw.get("scenario", ""), printed, figures)
+    notes = {k: str(v) for k, v in raw.get("notes", {}).items()}
+    return Study(path.stem, raw["model"], raw.get("scenario", ""), printed, figures, notes)
 
 
 def study_for(model) -> Study | None:
     """The study whose model ``model`` (a sim.model.NumericModel) is, structure included; else None."""
     for path in sorted(PAPER_DIR.glob("*.toml")):
         raw = tomllib.loads(path.read_text())
+        if "coordinates" not in raw:
+            continue  # not a study file (claims.toml, line_styles.toml)
         fits = (raw.get("model") == model.name and tuple(raw.get("coordinates", ())) == tuple(model.coordinates)
                 and tuple(raw.get("forces", ())) == tuple(model.forces)
                 and tuple(raw.get("inputs", ())) == tuple(model.inputs))
