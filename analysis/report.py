@@ -5,8 +5,9 @@ files).  The report is assembled from those markers, not from a fixed list: one
 section per directory, in the pipeline's order, headed by the section's own title
 (each command titles its Markdown by what it did on which model).  A directory
 without the marker is not mrgear's and is left out.  The paper's introduction (its
-title and the errata applied) heads the report only when the paper's study model was
-run; the sections of its reproduction that are missing are then named.
+title and the errata applied: ``analysis/paper/report_intro.md``) heads the report
+only when the paper's study model was run; the sections of its reproduction that are
+missing are then named.
 """
 
 from __future__ import annotations
@@ -30,21 +31,13 @@ COMMAND_ORDER = ("modal", "hysteresis", "simulate", "compare", "tune", "freq", "
 #: The sections of the paper's reproduction (`mrgear reproduce`): a missing one is named as not run.
 PAPER_SECTIONS = ("modal", "hysteresis", "compare", "tune", "freq")
 
-PAPER_INTRO = """# mrgear: reproduction of the paper
 
-*Semi active control of fighter jet landing gear comparing with PID and fuzzy logic
-controller equipped magnetorheological damper*, reproduced by `make reproduce`
-(`analysis/paper/paper.md` is the project's account of the paper).  Each section below
-was written by one `mrgear` command; its directory holds the figures and a CSV beside
-each.  Where the paper is wrong (`analysis/paper/errata.md`) the paper's value and ours
-are shown side by side.
+def paper_intro() -> str | None:
+    """The introduction of the paper's reproduction (``analysis/paper/report_intro.md``), None without it."""
+    from .paper_data import PAPER_DIR
 
-Errata applied: eq. (3) `k0 (x - y)`; eq. (10) `kp1`; eq. (15) seat-term signs (the
-printed stiffness matrix is not symmetric and its eigenvalues are the published
-frequencies, a complex pair included); eq. (16) roll force `d F_rl - e F_rr`; Table 1
-`PK` = PS, `PO` = PM; appendix units.  The paper's missing Fig. 12 is replaced by the
-scenario of paper.md §4 (`scenarios/paper.toml`).
-"""
+    path = PAPER_DIR / "report_intro.md"
+    return path.read_text(encoding="utf-8") if path.is_file() else None
 
 
 @dataclass(frozen=True)
@@ -101,9 +94,9 @@ def _is_paper_model(name: str) -> bool:
 
 
 def _intro(found: list[Section]) -> tuple[str, bool]:
-    paper = any(_is_paper_model(s.model) for s in found if s.command in PAPER_SECTIONS)
-    if paper:
-        return PAPER_INTRO, True
+    intro = paper_intro()
+    if intro is not None and any(_is_paper_model(s.model) for s in found if s.command in PAPER_SECTIONS):
+        return intro, True
     models = sorted({s.model for s in found if s.model})
     listed = ", ".join(markdown_code(m) for m in models) or "none yet"
     return (f"# mrgear results\n\nModels: {listed}.  Each section below was written by one `mrgear` command; its "
