@@ -1,4 +1,4 @@
-"""`mrgear hysteresis`: the damper alone under a sinusoidal stroke (the paper's Fig. 11)."""
+"""`mrgear hysteresis`: the damper alone under a sinusoidal stroke (the paper's setting: paper.md §7)."""
 
 from __future__ import annotations
 

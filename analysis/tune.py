@@ -114,7 +114,7 @@ def run(params: ModelParameters, scenario: Scenario, settings: PSOSettings, out:
             f"J = 1 is passive. {settings.particles} particles x {settings.iterations} iterations, seed {settings.seed}, "
             f"w = {settings.w}, c1 = {settings.c1}, c2 = {settings.c2}; {elapsed:.1f} s in all. The reference gains "
             f"are those of {markdown_code(gains.source)}"
-            + (" (the paper's Table 2)" if study_for(model) is not None else "")
+            + _gains_note(study_for(model))
             + f". `gains.toml` holds the best found (J = {best_f:.4f}, by {by}).\n\n"
             + markdown_table(["", "J", "evaluations"], [
                 ("reference gains (gains file)", fmt(result.reference_f), "-"),
@@ -123,6 +123,12 @@ def run(params: ModelParameters, scenario: Scenario, settings: PSOSettings, out:
             + "\n" + markdown_table(["gain", "PSO", "DE", "reference"], rows)
             + "\n![convergence](convergence.png)\n\n`gains.toml` holds the best gains for `--gains`.\n")
     return summary
+
+
+def _gains_note(study) -> str:
+    """The study's words for the model's shipped gains (its ``[notes] gains``), blank for any other model."""
+    note = study.notes.get("gains") if study is not None else None
+    return f" ({note})" if note else ""
 
 
 def _worse_than_passive(best_f: float, model: str, scenario: str) -> str:

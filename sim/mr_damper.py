@@ -1,4 +1,4 @@
-"""The modified Bouc-Wen MR damper, eqs (1)-(6) of the paper.
+"""The modified Bouc-Wen MR damper, paper.md §3.1.
 
 With erratum paper.md §2.1 (eq. 3 reads ``k0 (x - y)``, as eq. 1 implies)::
 
@@ -12,7 +12,7 @@ With erratum paper.md §2.1 (eq. 3 reads ``k0 (x - y)``, as eq. 1 implies)::
 ``x`` is the damper stroke (extension positive, paper.md §3), ``V`` the applied
 voltage.  The functions here are numba-compiled so that the simulation kernel
 can call them in its inner loop; :func:`sine_response` drives one damper alone
-(the paper's Fig. 11).
+(paper.md §7).
 """
 
 from __future__ import annotations

@@ -96,7 +96,7 @@ class TuningResult:
     de_f: float
     de_history: np.ndarray
     de_evaluations: int
-    reference_f: float  # J of the gains the template came with (Table 2 for aircraft10), nan if none
+    reference_f: float  # J of the gains the template came with (the paper's for aircraft10, paper.md §5.3), nan if none
     passive_f: float = 1.0
 
 

@@ -1,4 +1,4 @@
-"""Mamdani fuzzy voltage law, paper.md §5 with Table 1 of the paper, its universes scaled to each element.
+"""Mamdani fuzzy voltage law, paper.md §5.4 with the paper's rule table, its universes scaled to each element.
 
 Inputs: displacement (m) and velocity (m/s) of the MR element's top point,
 scaled onto the universes [-1, 1] and [-10, 10] (the paper's, in m and m/s) by
@@ -44,7 +44,7 @@ X_UNIVERSE = (-1.0, 1.0)     # m
 V_UNIVERSE = (-10.0, 10.0)   # m/s
 U_UNIVERSE = (0.0, 5.0)      # V
 
-# Table 1: rows are the displacement's set, columns the velocity's (paper.md §5); the
+# The rule table: rows are the displacement's set, columns the velocity's (paper.md §5); the
 # paper's PK and PO are PS and PM (paper.md §2.6).
 TABLE1 = (
     ("PB", "PB", "PB", "PM", "ZE", "ZE", "ZE"),
@@ -74,7 +74,7 @@ def triangles(values: np.ndarray, lo: float, hi: float, count: int) -> np.ndarra
 
 
 def rule_matrix() -> np.ndarray:
-    """Table 1 as output-set indices, shape (7, 7) [displacement, velocity]."""
+    """The rule table as output-set indices, shape (7, 7) [displacement, velocity]."""
     return np.array([[OUTPUT_SETS.index(cell) for cell in row] for row in TABLE1], dtype=np.int64)
 
 
@@ -214,7 +214,7 @@ def exact_voltage(x, v, gain_x: float = 1.0, gain_v: float = 1.0) -> np.ndarray:
 
 @lru_cache(maxsize=2)
 def control_surface(nx: int = 81, nv: int = 81) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(x grid, v grid, voltage[x, v]) over both universes (the paper's Fig. 9 for its universes)."""
+    """(x grid, v grid, voltage[x, v]) over both universes (paper.md §7 for the paper's universes)."""
     xs = np.linspace(*X_UNIVERSE, nx)
     vs = np.linspace(*V_UNIVERSE, nv)
     X, V = np.meshgrid(xs, vs, indexing="ij")
@@ -329,7 +329,7 @@ def _build(model, law: LawGains | None) -> FuzzyController:
                            vmax=law.column("vmax", forces))
 
 
-SPEC = LawSpec("fuzzy", KIND, "Mamdani fuzzy law of Table 1 on each element's top-point displacement and velocity; "
+SPEC = LawSpec("fuzzy", KIND, "Mamdani fuzzy law of the paper's rule table on each element's top-point displacement and velocity; "
                "universes scaled per element from the gains file, or sized from a passive run",
                LawSchema(per_force=(("x_scale", 1e-12, None), ("v_scale", 1e-12, None), ("vmax", 0.0, U_UNIVERSE[1]))),
                lambda n, nm, ng: 3 * nm, _build, tunable=True)

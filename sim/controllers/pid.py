@@ -34,7 +34,7 @@ from .base import M_TOP, M_VALVE, Controller, ControllerError, LawSpec, controll
 from .schema import LawGains, LawSchema
 
 KIND = 1
-#: Search box per MR element for tuning: Kp [N/m], Ki [N/(m s)], Kd [N s/m]; for the paper's aircraft it holds Table 2.
+#: Search box per MR element for tuning: Kp [N/m], Ki [N/(m s)], Kd [N s/m]; for the paper's aircraft it holds the paper's gains (paper.md §5.3).
 LOWER = (0.0, 0.0, 0.0)
 UPPER = (1.0e6, 5.0e3, 1.0e5)
 
@@ -69,7 +69,7 @@ class PIDHeaviside(Controller):
     """Gains per MR element as ((Kp, Ki, Kd), ...): Kp in N/m, Ki in N/(m s), Kd in N s/m.
 
     One row per MR element of the model, or a single row for every one; the
-    model's own gains (the paper's Table 2 for its aircraft) are in its gains
+    model's own gains (the paper's for its aircraft, paper.md §5.3) are in its gains
     file (sim.gains).
     """
 
