@@ -43,3 +43,11 @@ def derived():
 
     return derive(load_model("aircraft10"))
 
+
+
+@pytest.fixture(scope="session")
+def rigs():
+    """The drop rigs (sim.drop.setup) of the shipped oleo and MR drop models."""
+    from mrgear.sim import drop as D
+
+    return {m: D.setup(load_parameters(model=m)) for m in ("droprig", "droprig_mr")}
