@@ -1,16 +1,14 @@
-"""The generated simulation core: its integrator's pieces, its order, and every element kind in every load case."""
+"""The generated simulation core: its order, breakpoints, and every element kind in every load case (its pieces: integrator_test)."""
 
 from __future__ import annotations
 
 import os
-from math import factorial
 
 import numpy as np
 import pytest
 
 from mrgear.sim import drop as D
 from mrgear.sim.controllers import ControllerError, FuzzyController, Passive, build
-from mrgear.sim.core import integrator
 from mrgear.sim.core.inputs import RunwayAndLift, constant_lift, sample
 from mrgear.sim.core.kernel import SUMMARY_COLUMNS, structure
 from mrgear.sim.errors import MrgearError
@@ -21,100 +19,6 @@ from mrgear.sim.road import SCENARIOS_DIR, Runway, Scenario, Sine, TireProfile, 
 from mrgear.sim.simulate import initial_state, simulate
 
 pytestmark = pytest.mark.slow  # compiles kernels of several models or runs long (make check skips it)
-
-
-# ------------------------------------------------------------------ the integrator's pieces
-
-@pytest.mark.parametrize("w", [-0.5 + 1e-12, -0.25, 0.3, 0.5 - 1e-12])
-def test_etd_series_equal_their_closed_forms_where_both_are_accurate(w):
-    """At |w| just under 0.5 the series are used; their closed forms (in extended precision) agree to 1e-15."""
-    h = 1.0
-    out = np.zeros((1, 5))
-    integrator.etd_coefficients(w / h, h, out, 0)
-    from mpmath import mp, mpf, exp
-    mp.dps = 40
-    wm = mpf(w)
-    ew = exp(wm)
-    closed = [exp(wm / 2), (exp(wm / 2) - 1) / wm, (-4 - wm + ew * (4 - 3 * wm + wm * wm)) / wm ** 3,
-              (2 + wm + ew * (-2 + wm)) / wm ** 3, (-4 - 3 * wm - wm * wm + ew * (4 - wm)) / wm ** 3]
-    for got, want in zip(out[0], closed):
-        assert abs(got - float(want)) <= 1e-15 * abs(float(want))
-
-
-def test_etd_tends_to_rk4_weights():
-    out = np.zeros((1, 5))
-    integrator.etd_coefficients(0.0, 0.01, out, 0)
-    np.testing.assert_allclose(out[0], [1.0, 0.005, 0.01 / 6, 0.01 / 6, 0.01 / 6], rtol=1e-15)
-    series = integrator.etd_series()
-    assert series[1, -1] == pytest.approx(4 / factorial(3) - 3 / factorial(2) + 1)
-
-
-def test_runway_interpolation_is_exact_on_cubics():
-    """Two cubic Hermite segments through values and rates reproduce any cubic exactly."""
-    rng = np.random.default_rng(1)
-    c = rng.normal(size=4)
-    f = lambda t: c[0] + c[1] * t + c[2] * t ** 2 + c[3] * t ** 3  # noqa: E731
-    df = lambda t: c[1] + 2 * c[2] * t + 3 * c[3] * t ** 2  # noqa: E731
-    length = 0.37
-    t = np.array([0.0, 0.5 * length, length])
-    out, out_rate = np.zeros(1), np.zeros(1)
-    for frac in np.linspace(0, 1, 17):
-        integrator.hermite(np.array([f(t[0])]), np.array([df(t[0])]), np.array([f(t[1])]), np.array([df(t[1])]),
-                           np.array([f(t[2])]), np.array([df(t[2])]), frac, length, out, out_rate)
-        assert out[0] == pytest.approx(f(frac * length), abs=1e-14)
-        assert out_rate[0] == pytest.approx(df(frac * length), abs=1e-13)
-
-
-OSCILLATOR = """
-[model]
-name = "oscillator"
-[[parameter]]
-name = "m"
-group = "body"
-kind = "mass"
-unit = "kg"
-[[parameter]]
-name = "k"
-group = "body"
-kind = "stiffness"
-unit = "N/m"
-[[coordinate]]
-name = "z"
-inertia = "m"
-[[input]]
-name = "ground"
-[[spring]]
-name = "spring"
-stiffness = "k"
-between = ["z", "ground"]
-"""
-
-
-def test_one_step_of_a_linear_oscillator_against_its_exact_solution(tmp_path, monkeypatch):
-    """A mass on a spring, no force element at all: one step's error is RK4's, (omega dt)^5 / 120 of the
-    amplitude (the first neglected term of cos), and halving dt shrinks it 32 times."""
-    from mrgear.derive.codegen import generate
-    from mrgear.sim.core import kernel as core
-    from mrgear.sim.core.inputs import inputs_for
-
-    (tmp_path / "oscillator.toml").write_text(OSCILLATOR)
-    (tmp_path / "params.toml").write_text("[body]\nm = 2.0\nk = 800.0\n")
-    monkeypatch.setenv("MRGEAR_GENERATED_DIR", str(tmp_path / "gen"))
-    generate(tmp_path / "oscillator.toml")
-    params = load_parameters(tmp_path / "params.toml", "oscillator")
-    st = structure("oscillator")
-    omega = 20.0
-    errors = []
-    for dt in (2e-3, 1e-3):
-        x0 = np.array([0.01, 0.0])
-        out = core.run_batch(st, [core.plant_values(st, params)], [inputs_for(None, 1, 0.0, dt, 1)],
-                             core.Steps(dt, 1, 1, 1), [core.Law(0, np.zeros(0), np.zeros((2, 2)), 5.0)], x0[None],
-                             energy=False, record=True)[0]
-        assert out.ok
-        exact = 0.01 * np.cos(omega * dt)
-        errors.append(abs(out.records[-1, 0] - exact))
-        assert errors[-1] == pytest.approx(0.01 * (omega * dt) ** 6 / 144, rel=0.1) or errors[-1] < 0.01 * (omega * dt) ** 5 / 120
-    assert 20 < errors[0] / errors[1] < 80
 
 
 # ------------------------------------------------------------------ order and breakpoints
