@@ -32,6 +32,7 @@ UNIT_WORDS = {"s", "m", "m/s", "Hz", "V", "N", "J", "deg", "degrees", "rad/s", "
 # ------------------------------------------------------------------ examples run
 
 
+@pytest.mark.slow  # the examples simulate several models
 def test_api_examples_run_as_doctests():
     result = doctest.testmod(api, optionflags=doctest.ELLIPSIS, verbose=False)
     assert result.attempted >= 20
@@ -44,6 +45,7 @@ def readme_example() -> str:
     return block
 
 
+@pytest.mark.slow  # two runs of the aircraft
 def test_readme_example_is_at_most_ten_lines_and_runs():
     block = readme_example()
     code = [line for line in block.splitlines() if line.startswith((">>> ", "... "))]
@@ -194,6 +196,7 @@ def _aircraft():
 # ------------------------------------------------------------------ no import side effects
 
 
+@pytest.mark.subprocess  # a fresh interpreter
 def test_importing_mrgear_changes_nothing_in_the_process():
     """Neither the numba cache location nor the matplotlib backend change by importing any mrgear module."""
     code = (
@@ -208,6 +211,7 @@ def test_importing_mrgear_changes_nothing_in_the_process():
     assert out.split() == ["True", "True", "True"]
 
 
+@pytest.mark.subprocess  # a fresh interpreter
 def test_configure_sets_what_main_sets(tmp_path):
     code = ("import mrgear, matplotlib\n"
             f"mrgear.configure(cache_dir={str(tmp_path)!r}, backend='Agg')\n"

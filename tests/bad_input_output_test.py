@@ -71,6 +71,7 @@ def _killed_swap(when: str, out: Path) -> None:
     assert proc.returncode == -signal.SIGKILL, proc.stderr
 
 
+@pytest.mark.subprocess  # a child killed mid-swap
 def test_kill_between_the_renames_then_a_failing_rerun_keeps_the_previous_result(tmp_path, capsys, monkeypatch,
                                                                                  earlier):
     from mrgear.analysis import hysteresis
@@ -90,6 +91,7 @@ def test_kill_between_the_renames_then_a_failing_rerun_keeps_the_previous_result
     assert _tree(out) == before and _beside(out) == []
 
 
+@pytest.mark.subprocess  # a child killed mid-swap
 def test_kill_after_the_renames_keeps_the_new_result(tmp_path, capsys, monkeypatch, earlier):
     from mrgear.analysis import hysteresis
 

@@ -292,7 +292,27 @@ def test_the_corpus_is_large_and_covers_every_command():
     assert {c for c, *_ in CASES} >= set(COMMANDS)
 
 
-@pytest.mark.parametrize("command,options,file,expected", CASES, ids=[f"{i}-{c}" for i, (c, *_) in enumerate(CASES)])
+def _needs_a_run(command: str, options: list[str]) -> bool:
+    """Cases refused only after a run (a drop that never touches, a response that cannot integrate) or a
+    connection attempt (a Dask scheduler that is not there): seconds each."""
+    return ((command in ("droptest", "touchdown") and "--clearance" in options)
+            or (command == "freq" and "--params" in options) or "--scheduler" in options)
+
+
+def _lanes(cases) -> list:
+    """The corpus as pytest params: the fast lane (make check) keeps the first case of each kind (command,
+    option names, with or without a file), those refused in parsing or loading; every other case is slow."""
+    seen, params = set(), []
+    for i, (command, options, file, expected) in enumerate(cases):
+        kind = (command, tuple(o for o in options if o.startswith("--")), file is not None)
+        fast = kind not in seen and not _needs_a_run(command, options)
+        seen.add(kind)
+        params.append(pytest.param(command, options, file, expected, id=f"{i}-{command}",
+                                   marks=() if fast else pytest.mark.slow))
+    return params
+
+
+@pytest.mark.parametrize("command,options,file,expected", _lanes(CASES))
 def test_bad_input_is_one_error_line_and_loses_nothing(command, options, file, expected, tmp_path, capsys, earlier,
                                                        monkeypatch):
     monkeypatch.setenv("MRGEAR_GENERATED_DIR", str(tmp_path / "gen"))  # a case's derive never writes the checkout's
@@ -320,6 +340,7 @@ def test_out_that_is_a_file_or_a_foreign_directory_is_refused(tmp_path, capsys, 
     assert Path("/dev/null").is_char_device()
 
 
+@pytest.mark.slow  # 40 examples through main(); the corpus's --dt cases are in the fast lane
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(st.one_of(st.floats(allow_nan=True, allow_infinity=True).filter(lambda v: not v > 0 or v != v),
                  st.text(max_size=12).filter(lambda s: s.strip() and not _is_positive_number(s))))
@@ -328,6 +349,7 @@ def test_hypothesis_bad_steps(capsys, earlier, value):
     check_bad(capsys, ["simulate", "--dt", text, "--out", str(earlier[0])], earlier)
 
 
+@pytest.mark.slow  # 40 examples through main(); the corpus's --controller cases are in the fast lane
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(st.text(alphabet=st.characters(blacklist_categories=("Cs",)), min_size=1, max_size=16)
        .filter(lambda s: s.strip() and s.strip() not in KNOWN_LAWS and not s.startswith("constant:")))
@@ -346,6 +368,7 @@ def _is_positive_number(text: str) -> bool:
         return False
 
 
+@pytest.mark.slow  # two cycles at 0.01 Hz, and Radau at rtol 1e-10 beside them
 def test_a_slow_stroke_now_gives_the_right_loop(tmp_path, capsys):
     """`--freq 0.01` diverged (4000 steps a cycle gave the voltage filter eta dt = 4.75, beyond RK4's reach): the
     steps now resolve the damper's own rates.  The loop's peak forces agree with scipy's Radau on eqs 1-6."""

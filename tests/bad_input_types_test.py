@@ -60,8 +60,13 @@ def _loaders():
     return files
 
 
-@pytest.mark.parametrize("index", range(10), ids=["aircraft10", "droprig_mr", "gains", "drop-gains", "paper", "bump",
-                                                  "rough_c", "per-tire", "quarter_car", "droprig"])
+#: the files whose walk runs models (seconds each): slow; the other files' walks stay in the fast lane
+SLOW_FILES = {"aircraft10", "quarter_car", "droprig"}
+FILES = ["aircraft10", "droprig_mr", "gains", "drop-gains", "paper", "bump", "rough_c", "per-tire", "quarter_car", "droprig"]
+
+
+@pytest.mark.parametrize("index", [pytest.param(i, id=name, marks=pytest.mark.slow if name in SLOW_FILES else ())
+                                   for i, name in enumerate(FILES)])
 def test_every_wrong_type_anywhere_is_one_line_or_accepted(index, tmp_path):
     source, load = _loaders()[index]
     raw = PER_TIRE if source is None else tomllib.loads(source.read_text())

@@ -55,11 +55,13 @@ def derived_residuals(derived):
     return {c.name: eq.lhs - eq.rhs for c, eq in zip(derived.description.coordinates, derived.equations)}
 
 
+@pytest.mark.slow  # the aircraft's derivation (the derived fixture) and simplify per row
 @pytest.mark.parametrize("coordinate", ["xp1", "xp2", "xk1", "xk2", "x", "beta", "xt1", "xt2", "xt3"])
 def test_derived_equation_equals_paper_with_errata(derived, coordinate):
     assert sp.simplify(derived_residuals(derived)[coordinate] - paper_equations()[coordinate]) == 0
 
 
+@pytest.mark.slow  # the aircraft's derivation
 def test_eq15_differs_exactly_in_the_seat_terms(derived):
     """paper.md §2.3: Lagrange gives + l kk1 (...) + k kk2 (...) (and ck1, ck2) where (15) prints minus."""
     seat_terms = (l * kk1 * (xk1 - x + l * theta) + k * kk2 * (xk2 - x + k * theta)
@@ -69,12 +71,14 @@ def test_eq15_differs_exactly_in_the_seat_terms(derived):
     assert sp.simplify(difference) != 0
 
 
+@pytest.mark.slow  # the aircraft's derivation
 def test_roll_force_follows_geometry(derived):
     """paper.md §2.5: rear-left at -d, so Q_beta = d F_rl - e F_rr."""
     eq = dict(zip([c.name for c in derived.description.coordinates], derived.equations))["beta"]
     assert sp.simplify(eq.rhs - (d * Frl - e * Frr)) == 0
 
 
+@pytest.mark.slow  # the aircraft's derivation
 def test_matrices_symmetric_and_definite(derived, model):
     assert derived.mass.is_symmetric() and derived.damping.is_symmetric() and derived.stiffness.is_symmetric()
     assert np.all(np.linalg.eigvalsh(model.M) > 0)
@@ -116,7 +120,8 @@ def test_generated_code_is_fresh():
     assert stale_models() == [], "generated/ is stale: run `make derive`"
 
 
-@pytest.mark.parametrize("name", ["aircraft10", "quarter_car", "aircraft10_mr_seat"])
+@pytest.mark.parametrize("name", [pytest.param("aircraft10", marks=pytest.mark.slow), "quarter_car",
+                                  pytest.param("aircraft10_mr_seat", marks=pytest.mark.slow)])  # a minute each
 def test_generation_is_deterministic_and_matches_committed(tmp_path, name):
     written = generate(name, tmp_path)
     assert len(written) == 2
@@ -126,6 +131,7 @@ def test_generation_is_deterministic_and_matches_committed(tmp_path, name):
     assert generate(name, tmp_path) == []  # unchanged content is not rewritten
 
 
+@pytest.mark.slow  # derives the aircraft twice
 def test_stale_module_is_detected(tmp_path):
     for name in shipped_models():
         generate(name, tmp_path)
@@ -224,6 +230,7 @@ def test_whitelisted_expression_parses_exactly():
     assert parse("sqrt(b)", {"b": b}) == sp.sqrt(b)
 
 
+@pytest.mark.slow  # derives the aircraft once
 def test_derive_is_a_hash_check_when_fresh(tmp_path):
     import time
 

@@ -40,10 +40,12 @@ def skfuzzy_grid():
     return out
 
 
+@pytest.mark.slow  # scikit-fuzzy's control API over the grid: minutes in pure Python
 def test_numpy_inference_equals_scikit_fuzzy(skfuzzy_grid):
     np.testing.assert_allclose(fz.infer(*GRID), skfuzzy_grid, atol=1e-3)
 
 
+@pytest.mark.slow  # the same grid; the kernel law against the NumPy inference stays fast
 def test_kernel_law_equals_scikit_fuzzy(skfuzzy_grid):
     np.testing.assert_allclose(fz.exact_voltage(*GRID), skfuzzy_grid, atol=1e-3)
 

@@ -30,6 +30,7 @@ def _texts(root: Path) -> dict[str, str]:
             if p.suffix in (".md", ".csv", ".json", ".toml", ".txt")}
 
 
+@pytest.mark.slow  # seven commands (about 30 s with a warm cache)
 def test_every_command_runs_on_a_non_paper_model_without_the_paper_folder(no_paper, tmp_path, capsys):
     assert not list(no_paper.iterdir())
     bump = str(SCENARIOS_DIR / "bump.toml")

@@ -6,6 +6,7 @@ import pytest
 from mrgear.sim.road import ISO8608_GD_N0, Event, Roughness, ScenarioError, SpatialRunway, TireLayout, load_scenario
 
 
+@pytest.mark.slow  # long ISO 8608 tracks for the variance
 def test_roughness_variance_follows_the_psd():
     """Gd(n) = Gd(n0) (n/n0)^-2: the variance in [n1, n2] is Gd(n0) n0^2 (1/n1 - 1/n2)."""
     r = Roughness("B", seed=3, n_min=0.05, n_max=10.0, components=400)
@@ -32,6 +33,7 @@ def test_same_seed_same_runway_and_tracks_differ():
     assert not np.allclose(a.exact(s, "left")[0], Roughness("C", 8).exact(s, "left")[0])
 
 
+@pytest.mark.slow  # an aircraft run on a rough runway
 def test_rear_tire_sees_the_nose_bumps_a_wheelbase_later(params, model):
     layout = TireLayout.of(model)
     assert layout.offsets == pytest.approx((0.0, 9.7, 9.7))  # a + b behind the nose gear
@@ -82,6 +84,7 @@ def test_reversing_taxi_is_refused(tmp_path, params):
         load_scenario(path, params.numeric())
 
 
+@pytest.mark.slow  # an aircraft run on the shipped rough runway
 def test_shipped_rough_scenario_runs(params):
     from mrgear.sim.road import SCENARIOS_DIR
     from mrgear.sim.simulate import simulate

@@ -53,6 +53,7 @@ def test_the_lift_is_the_honeycomb_force_whatever_the_masses():
         assert drop.model.lift_factor * drop.weight == pytest.approx(spec.lift_force, rel=1e-12)
 
 
+@pytest.mark.slow  # every drop of the validation
 def test_validate_without_reference_and_sweep_meets_the_measurements(tmp_path):
     """Physical, unfitted values: every peak stroke within 20 % of the measured, the acceleration within its bound."""
     out = tmp_path / "val"
