@@ -6,8 +6,9 @@ law but passive, the forces of every force element (passive included), the
 runway under every tire and, where the fuzzy law runs, its surface and
 memberships in the first MR element's own units, each with a CSV, and
 ``metrics.csv``.  Where the paper's study applies to the model
-(analysis.paper_data), the figures carry the paper's numbers (Figs 9-10,
-12-19, 21-23) and a table sets our findings beside the paper's claims.
+(analysis.paper_data), the figures carry the paper's numbers (the study
+file's figure names) and a table sets our findings beside the paper's claims
+(analysis/paper/claims.toml).
 """
 
 from __future__ import annotations
@@ -124,7 +125,7 @@ def plot_per_force(results, names, gears, prefix, ylabel, title, path_png, path_
 
 
 def plot_road_profile(scenario: Scenario, inputs, labels, title, path_png, path_csv):
-    """The runway under every tire (the paper's missing Fig. 12 for aircraft10, paper.md §4)."""
+    """The runway under every tire (for aircraft10 the figure the paper lacks, paper.md §4)."""
     t = np.arange(int(round(scenario.duration * 1000)) + 1) / 1000.0
     xg = scenario.runway.displacement(t)
     fig, ax = plt.subplots(figsize=(8, 3.5))
