@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -54,9 +55,25 @@ def sine_steps(damper: MRDamperParams, freq_hz: float, amp_m: float, voltages, c
     return int(per_cycle)
 
 
-def run(damper: MRDamperParams, out: Path, freq_hz: float = 2.0, amp_m: float = 0.005,
-        voltages=(0.0, 2.0, 4.0), cycles: int = 5, scaling: float = 1.0) -> list[dict]:
-    """Write loops (figure + CSV) and ``peaks.csv`` over the last cycle; return the peaks."""
+@dataclass(frozen=True)
+class HysteresisStudy:
+    """The damper's loops under a sinusoidal stroke, computed (:func:`compute`) and not yet written (:func:`write`).
+
+    ``responses``: per voltage (V) the whole response (mrgear.sim.mr_damper.sine_response); ``peaks``: per voltage
+    the last cycle's force extremes (N) and dissipated energy (J).
+    """
+
+    freq_hz: float
+    amp_m: float
+    cycles: int
+    scaling: float
+    responses: dict
+    peaks: list[dict]
+
+
+def compute(damper: MRDamperParams, freq_hz: float = 2.0, amp_m: float = 0.005, voltages=(0.0, 2.0, 4.0),
+            cycles: int = 5, scaling: float = 1.0) -> HysteresisStudy:
+    """The loops at each voltage (V) of a ``freq_hz`` (Hz), ``amp_m`` (m) stroke over ``cycles`` cycles."""
     from . import checks
 
     checks.voltages(voltages)
@@ -65,26 +82,35 @@ def run(damper: MRDamperParams, out: Path, freq_hz: float = 2.0, amp_m: float = 
     steps = sine_steps(damper, freq_hz, amp_m, voltages, cycles)
     responses = {v: _response(damper, freq_hz, amp_m, v, cycles, steps, scaling) for v in voltages}
     peaks = []
+    for v, r in responses.items():
+        s = r.last_cycle()
+        peaks.append(dict(voltage_V=v, freq_hz=freq_hz, amp_m=amp_m, x0_m=damper.x0,
+                          f_max_N=float(r.force[s].max()), f_min_N=float(r.force[s].min()),
+                          energy_per_cycle_J=r.dissipated_energy()))
+    return HysteresisStudy(freq_hz, amp_m, cycles, scaling, responses, peaks)
+
+
+def write(study: HysteresisStudy, out: Path) -> list[dict]:
+    """``out/``: the loops' figure and CSV, ``peaks.csv`` and ``hysteresis.md``, atomically; returns the peaks."""
+    peaks = study.peaks
     with atomic_output_dir(out) as tmp:
         fig, (ax_x, ax_v) = plt.subplots(1, 2, figsize=(11, 4.2))
         loop_cols, loop_header = [], []
-        for v, r in responses.items():
+        for v, r in study.responses.items():
             s = r.last_cycle()
             ax_x.plot(r.stroke[s] * 1e3, r.force[s], label=f"{v:g} V")
             ax_v.plot(r.velocity[s], r.force[s], label=f"{v:g} V")
             loop_cols += [r.stroke[s], r.velocity[s], r.force[s]]
             loop_header += [f"stroke_m_{v:g}V", f"velocity_m_s_{v:g}V", f"force_N_{v:g}V"]
-            peaks.append(dict(voltage_V=v, freq_hz=freq_hz, amp_m=amp_m, x0_m=damper.x0,
-                              f_max_N=float(r.force[s].max()), f_min_N=float(r.force[s].min()),
-                              energy_per_cycle_J=r.dissipated_energy()))
         ax_x.set_xlabel("displacement [mm]")
         ax_v.set_xlabel("velocity [m/s]")
         for ax in (ax_x, ax_v):
             ax.set_ylabel("damper force [N]")
             ax.grid(alpha=0.3)
             ax.legend()
-        note = "" if scaling == 1 else f", force x {scaling:g}"
-        fig.suptitle(f"MR damper, {freq_hz:g} Hz, {amp_m * 1e3:g} mm sinusoidal stroke (last of {cycles} cycles{note})")
+        note = "" if study.scaling == 1 else f", force x {study.scaling:g}"
+        fig.suptitle(f"MR damper, {study.freq_hz:g} Hz, {study.amp_m * 1e3:g} mm sinusoidal stroke "
+                     f"(last of {study.cycles} cycles{note})")
         save(fig, tmp / "hysteresis.png")
         write_csv(tmp / "loops.csv", loop_header, np.column_stack(loop_cols))
         keys = ["voltage_V", "freq_hz", "amp_m", "x0_m", "f_max_N", "f_min_N"]
@@ -95,6 +121,12 @@ def run(damper: MRDamperParams, out: Path, freq_hz: float = 2.0, amp_m: float = 
                              [(p["voltage_V"], p["freq_hz"], p["amp_m"], f"{p['f_max_N']:.1f}", f"{p['f_min_N']:.1f}",
                                f"{p['energy_per_cycle_J']:.3f}") for p in peaks]))
     return peaks
+
+
+def run(damper: MRDamperParams, out: Path, freq_hz: float = 2.0, amp_m: float = 0.005,
+        voltages=(0.0, 2.0, 4.0), cycles: int = 5, scaling: float = 1.0) -> list[dict]:
+    """:func:`compute`, then :func:`write` into ``out``; return the peaks."""
+    return write(compute(damper, freq_hz, amp_m, voltages, cycles, scaling), out)
 
 
 def _response(damper, freq_hz, amp_m, voltage, cycles, steps, scaling):

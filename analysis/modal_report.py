@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -86,12 +87,51 @@ def plot_mode_shapes(modes: modal.Modes, model, path: Path) -> np.ndarray:
     return shown
 
 
-def run(params: ModelParameters, out: Path, viscous: float | None = None) -> dict:
-    """Write ``out/`` (results/modal): CSV and Markdown tables and the mode-shape figure."""
+@dataclass(frozen=True)
+class ModalStudy:
+    """What ``mrgear modal`` computes (:func:`compute`), before anything is written (:func:`write`).
+
+    ``model``: the linear view (tires and struts at their static state); ``paper_rows``: (mode, published,
+    printed-matrix, derived [rad/s], label) and ``stiffness_rows``: where the printed K differs, both only for
+    the paper's study model (else None).
+    """
+
+    params: ModelParameters
+    model: object
+    modes: modal.Modes
+    damped: object
+    viscous: float | None
+    paper_rows: list | None = None
+    stiffness_rows: list | None = None
+
+    def summary(self) -> dict:
+        """The numbers a caller reads: frequencies (rad/s) and labels, and the paper comparison if any."""
+        out = {"omega_rad_s": self.modes.omega.tolist(), "labels": self.modes.labels}
+        if self.paper_rows is not None:
+            out["paper_comparison"] = [[m, p, [pm.real, pm.imag], d] for m, p, pm, d, _ in self.paper_rows]
+            out["stiffness_differences"] = [r[0] for r in self.stiffness_rows]
+        return out
+
+
+def compute(params: ModelParameters, viscous: float | None = None) -> ModalStudy:
+    """Undamped and damped modes of ``params``' model (each MR damper viscous at ``viscous`` N s/m, default its
+    c0 at 0 V), and for the paper's study model the comparison with the paper's printed matrices."""
     model = linear_view(params)  # tires and struts at their static state under gravity
     modes = modal.natural_frequencies(model)
     damped = modal.damped_modes(model, params, viscous=viscous)
-    summary = {"omega_rad_s": modes.omega.tolist(), "labels": modes.labels}
+    study = study_for(model)
+    if study is None:
+        return ModalStudy(params, model, modes, damped, viscous)
+    rows = paper_comparison_rows(params, modes, study.printed)
+    diffs = modal.stiffness_differences(study.printed, derived_symbolic(params.model, "stiffness"), model.coordinates)
+    diff_rows = [(f"K[{d.row + 1},{d.col + 1}]", model.coordinates[d.row], model.coordinates[d.col],
+                  str(d.printed), str(sp.factor(d.derived)), d.equation) for d in diffs]
+    return ModalStudy(params, model, modes, damped, viscous, rows, diff_rows)
+
+
+def write(result: ModalStudy, out: Path) -> dict:
+    """``out/`` (results/modal): CSV and Markdown tables and the mode-shape figure, atomically; the summary."""
+    params, model, modes, damped, viscous = result.params, result.model, result.modes, result.damped, result.viscous
     with atomic_output_dir(out) as tmp:
         write_csv(tmp / "frequencies.csv", ["mode", "omega_rad_s", "freq_hz", "dominant"],
                   [(i + 1, w, w / (2 * np.pi), lab) for i, (w, lab) in enumerate(zip(modes.omega, modes.labels))])
@@ -113,10 +153,8 @@ def run(params: ModelParameters, out: Path, viscous: float | None = None) -> dic
               markdown_table(["pole [1/s]", "omega_n [rad/s]", "zeta [-]"],
                              [(_fmt_complex(p), f"{w:.4f}", f"{z:.4f}")
                               for p, w, z in zip(damped.poles, damped.omega, damped.zeta) if p.imag >= 0])]
-        study = study_for(model)
-        if study is not None:
-            printed = study.printed
-            rows = paper_comparison_rows(params, modes, printed)
+        if result.paper_rows is not None:
+            rows, diff_rows = result.paper_rows, result.stiffness_rows
             write_csv(tmp / "paper_comparison.csv",
                       ["mode", "published_rad_s", "printed_matrix_rad_s", "derived_rad_s", "dominant"], rows)
             md += ["## Paper comparison (paper.md §2.3-2.4)", "",
@@ -126,22 +164,23 @@ def run(params: ModelParameters, out: Path, viscous: float | None = None) -> dic
                    markdown_table(["mode", "published [rad/s]", "printed matrix [rad/s]", "derived [rad/s]", "derived mode"],
                                   [(m, f"{p:.4f}", _fmt_complex(pm), f"{d:.4f}", markdown_text(lab))
                                    for m, p, pm, d, lab in rows])]
-            diffs = modal.stiffness_differences(printed, derived_symbolic(params.model, "stiffness"), model.coordinates)
-            diff_rows = [(f"K[{d.row + 1},{d.col + 1}]", model.coordinates[d.row], model.coordinates[d.col],
-                          str(d.printed), str(sp.factor(d.derived)), d.equation) for d in diffs]
             write_csv(tmp / "stiffness_differences.csv",
                       ["entry", "row_coordinate", "col_coordinate", "printed", "derived", "equation"], diff_rows)
             md += ["## Where the printed stiffness matrix differs from the derived one", "",
                    "Row i of K is the stiffness part of the equation of motion of coordinate i, so each "
                    "entry traces to one of eqs (10)-(19) (paper.md §2.3).", "",
                    markdown_table(["entry", "row", "column", "printed", "derived", "equation"], diff_rows)]
-            summary["paper_comparison"] = [[m, p, [pm.real, pm.imag], d] for m, p, pm, d, _ in rows]
-            summary["stiffness_differences"] = [r[0] for r in diff_rows]
+        lengths = reference_lengths(model)
         md += ["", "![mode shapes](mode_shapes.png)", "",
                "`mode_shapes.csv`: the mass-normalised shapes (phi^T M phi = I, SI units); "
                "`mode_shapes_plotted.csv`: the figure's values, each rotation times its reference length (the "
                "largest lever arm of a force element on it"
-               + (": " + ", ".join(f"`{c}` {L:.4g} m" for c, L in reference_lengths(model).items()) if reference_lengths(model) else "")
+               + (": " + ", ".join(f"`{c}` {L:.4g} m" for c, L in lengths.items()) if lengths else "")
                + "), normalised to max |entry| = 1 in every mode.", ""]
         (tmp / "modal.md").write_text("\n".join(md))
-    return summary
+    return result.summary()
+
+
+def run(params: ModelParameters, out: Path, viscous: float | None = None) -> dict:
+    """:func:`compute`, then :func:`write` into ``out`` (results/modal); returns the summary."""
+    return write(compute(params, viscous), out)
