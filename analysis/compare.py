@@ -13,6 +13,7 @@ file's figure names) and a table sets our findings beside the paper's claims
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -224,35 +225,70 @@ def _figures(results, scenario, model, study: Study | None, tmp: Path, fuzzy: fz
     return stems
 
 
-def run(params: ModelParameters, scenario: Scenario, controllers: list[Controller], out: Path) -> dict:
+@dataclass
+class Comparison:
+    """What ``mrgear compare`` computes (:func:`compute`), before anything is written (:func:`write`).
+
+    ``results``: each law's run by name; ``rows``: :data:`METRIC_HEADER` rows (SI units); ``claims`` and
+    ``claims_text``: the paper's claims beside this run, only for the paper's study on its scenario.
+    """
+
+    params: ModelParameters
+    scenario: Scenario
+    controllers: list
+    results: dict
+    rows: list
+    claims: list
+    claims_text: str
+
+    @property
+    def fuzzy(self) -> fz.FuzzyController | None:
+        return next((c for c in self.controllers if isinstance(c, fz.FuzzyController)), None)
+
+
+def compute(params: ModelParameters, scenario: Scenario, controllers: list[Controller]) -> Comparison:
+    """Run every law on ``scenario``; its metrics and, for the paper's study, the paper's claims beside them."""
     from .paper_claims import findings
 
     model = params.numeric()
     study = study_for(model)
     controllers = [sized(c, params, scenario) for c in controllers]  # a fuzzy law's scales, once for the figures too
-    fuzzy = next((c for c in controllers if isinstance(c, fz.FuzzyController)), None)
-    # mrgear.json: this model and every law's parameters as used (a caller that is not the CLI noted nothing)
-    note_command("compare")
-    note_run(**params.provenance(), laws={c.name: c.settings(controlled_forces(model)) | c.provenance() for c in controllers})
     results = run_cases(params, scenario, controllers)
     rows = metrics_rows(results, model.roles)
+    claims, text = [], ""
+    if study is not None and scenario.name == study.scenario:
+        text, claims = findings(results, rows, {c.name: c for c in controllers})
+        text = ("Our findings beside the paper's section 4 and conclusions, each claim checked by the numbers "
+                "of this run (RMS and peak over the whole window, paper.md §4).\n\n" + text)
+    return Comparison(params, scenario, controllers, results, rows, claims, text)
+
+
+def write(comparison: Comparison, out: Path) -> dict:
+    """``out/``: every figure with its CSV, ``metrics.csv`` and ``compare.md``, atomically; the summary."""
+    params, scenario, results, rows = comparison.params, comparison.scenario, comparison.results, comparison.rows
+    model = params.numeric()
+    # mrgear.json: this model and every law's parameters as used (a caller that is not the CLI noted nothing)
+    note_command("compare")
+    note_run(**params.provenance(),
+             laws={c.name: c.settings(controlled_forces(model)) | c.provenance() for c in comparison.controllers})
     with atomic_output_dir(out) as tmp:
-        stems = _figures(results, scenario, model, study, tmp, fuzzy)
+        stems = _figures(results, scenario, model, study_for(model), tmp, comparison.fuzzy)
         write_csv(tmp / "metrics.csv", METRIC_HEADER, [["" if isinstance(v, float) and np.isnan(v) else v for v in row]
                                                        for row in rows])
         fmt = lambda v, spec: "" if np.isnan(v) else format(v, spec)  # noqa: E731
         md_rows = [(c, s, q, f"{r:.4g}", f"{p:.4g}", fmt(ch, "+.1f"), fmt(w, ".4g"), fmt(v, ".4g"), fmt(cf, ".3g"))
                    for c, s, _, q, r, p, ch, w, v, cf in rows]
-        claims, text = [], ""
-        if study is not None and scenario.name == study.scenario:
-            text, claims = findings(results, rows, {c.name: c for c in controllers})
-            text = ("Our findings beside the paper's section 4 and conclusions, each claim checked by the numbers "
-                    "of this run (RMS and peak over the whole window, paper.md §4).\n\n" + text)
         (tmp / "compare.md").write_text(
-            f"# {', '.join(results)} on scenario {markdown_code(scenario.name)} (model `{model.name}`)\n\n" + text
+            f"# {', '.join(results)} on scenario {markdown_code(scenario.name)} (model `{model.name}`)\n\n"
+            + comparison.claims_text
             + "\n## Metrics\n\nSI units (m, rad, m/s^2, rad/s^2); `metrics.csv` has the same. The change vs passive "
             + "is blank where the passive RMS is 0.\n\n"
             + markdown_table(["controller", "signal", "quantity", "RMS", "peak", "RMS vs passive [%]",
                               "Wk RMS [m/s^2]", "VDV [m/s^1.75]", "crest factor"], md_rows)
             + "\n## Figures\n\n" + "\n\n".join(f"![{stem}]({stem}.png)" for stem in stems) + "\n")
-    return {"claims": claims, "metrics": rows, "figures": stems}
+    return {"claims": comparison.claims, "metrics": rows, "figures": stems}
+
+
+def run(params: ModelParameters, scenario: Scenario, controllers: list[Controller], out: Path) -> dict:
+    """:func:`compute`, then :func:`write` into ``out``; returns the claims, metrics rows and figure stems."""
+    return write(compute(params, scenario, controllers), out)
