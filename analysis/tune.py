@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import logging
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -49,16 +50,34 @@ def pid_gains(template: PIDHeaviside, forces, vector) -> LawGains:
     return template.from_vector(vector).to_gains(forces)
 
 
-def run(params: ModelParameters, scenario: Scenario, settings: PSOSettings, out: Path, gains: Gains,
-        with_de: bool = True, progress: bool = True) -> dict:
+@dataclass
+class PidTuning:
+    """What ``mrgear tune`` (PID) computes (:func:`compute`), before anything is written (:func:`write`)."""
+
+    model: object
+    scenario: Scenario
+    settings: PSOSettings
+    gains: Gains
+    template: PIDHeaviside
+    result: object          # sim.tuning.TuningResult
+    elapsed: float          # s
+    summary: dict
+    best_x: np.ndarray
+    best_f: float
+    by: str
+    warning: str
+
+
+def compute(params: ModelParameters, scenario: Scenario, settings: PSOSettings, gains: Gains,
+            with_de: bool = True, progress: bool = True) -> PidTuning:
+    """PSO (and a DE baseline) of the PID gains on ``scenario``; the best found of the two."""
     model = params.numeric()
     _require_mr(model)
     template = pid_template(model, gains)
     t0 = time.perf_counter()
     result = tune_pid(params, scenario, settings, progress=progress, with_de=with_de, template=template)
     elapsed = time.perf_counter() - t0
-    lower, upper, names = pid_box(controlled_forces(model))
-    reference = np.ravel(template.gains) if len(template.gains) else np.full(len(names), np.nan)
+    names = pid_box(controlled_forces(model))[2]
     summary = {
         "model": model.name, "scenario": scenario.name,
         "particles": settings.particles, "iterations": settings.iterations, "seed": settings.seed,
@@ -78,6 +97,17 @@ def run(params: ModelParameters, scenario: Scenario, settings: PSOSettings, out:
         result.pso.best_x, result.pso.best_f, "PSO")
     summary |= {"best_fitness": float(best_f), "best_by": by, "worse_than_passive": bool(best_f > 1.0)}
     warning = _worse_than_passive(best_f, model.name, scenario.name)
+    return PidTuning(model, scenario, settings, gains, template, result, elapsed, summary, best_x, best_f, by, warning)
+
+
+def write(tuning: PidTuning, out: Path) -> dict:
+    """``out/``: ``gains.toml``, ``tune.json``, the convergence figure with its CSVs and ``tune.md``; the summary."""
+    model, scenario, settings, gains, template, result = (tuning.model, tuning.scenario, tuning.settings,
+                                                          tuning.gains, tuning.template, tuning.result)
+    summary, best_x, best_f, by, warning, elapsed = (tuning.summary, tuning.best_x, tuning.best_f, tuning.by,
+                                                     tuning.warning, tuning.elapsed)
+    lower, upper, names = pid_box(controlled_forces(model))
+    reference = np.ravel(template.gains) if len(template.gains) else np.full(len(names), np.nan)
     with atomic_output_dir(out) as tmp:
         write_json(tmp / "tune.json", summary)
         (tmp / "gains.toml").write_text(render_gains(
@@ -128,6 +158,12 @@ def run(params: ModelParameters, scenario: Scenario, settings: PSOSettings, out:
     return summary
 
 
+def run(params: ModelParameters, scenario: Scenario, settings: PSOSettings, out: Path, gains: Gains,
+        with_de: bool = True, progress: bool = True) -> dict:
+    """:func:`compute`, then :func:`write` into ``out``; returns the summary."""
+    return write(compute(params, scenario, settings, gains, with_de, progress), out)
+
+
 def _gains_note(study) -> str:
     """The study's words for the model's shipped gains (its ``[notes] gains``), blank for any other model."""
     note = study.notes.get("gains") if study is not None else None
@@ -144,8 +180,22 @@ def _worse_than_passive(best_f: float, model: str, scenario: str) -> str:
     return "Worse than passive: " + text
 
 
-def run_law(params: ModelParameters, scenario: Scenario, law_name: str, settings: PSOSettings, out: Path,
-            gains: Gains, progress: bool = True) -> dict:
+@dataclass
+class LawTuning:
+    """What ``mrgear tune --law LAW`` computes (:func:`compute_law`), before :func:`write_law` writes it."""
+
+    model: object
+    scenario: Scenario
+    law: str
+    template: object
+    result: object          # sim.pso.PSOResult
+    elapsed: float          # s
+    summary: dict
+    warning: str
+
+
+def compute_law(params: ModelParameters, scenario: Scenario, law_name: str, settings: PSOSettings, gains: Gains,
+                progress: bool = True) -> LawTuning:
     """PSO of a law's gains (the law's own module in sim.controllers) with the same fitness."""
     model = params.numeric()
     _require_mr(model)
@@ -154,12 +204,21 @@ def run_law(params: ModelParameters, scenario: Scenario, law_name: str, settings
     t0 = time.perf_counter()
     res = tune_law(params, scenario, template, settings, progress=progress)
     elapsed = time.perf_counter() - t0
-    lower, upper = template.bounds(len(forces))
     names = template.vector_names(forces)
     summary = {"model": model.name, "law": law_name, "best_fitness": res.best_f, "best": dict(zip(names, res.best_x.tolist())),
                "evaluations": res.evaluations, "elapsed_s": elapsed, "seed": settings.seed,
                "worse_than_passive": bool(res.best_f > 1.0)}
     warning = _worse_than_passive(res.best_f, model.name, scenario.name)
+    return LawTuning(model, scenario, law_name, template, res, elapsed, summary, warning)
+
+
+def write_law(tuning: LawTuning, out: Path) -> dict:
+    """``out/``: ``gains.toml``, ``tune.json``, the convergence figure with its CSV and ``tune.md``; the summary."""
+    model, scenario, law_name, template, res = tuning.model, tuning.scenario, tuning.law, tuning.template, tuning.result
+    summary, warning, elapsed = tuning.summary, tuning.warning, tuning.elapsed
+    forces = controlled_forces(model)
+    lower, upper = template.bounds(len(forces))
+    names = template.vector_names(forces)
     with atomic_output_dir(out) as tmp:
         write_json(tmp / "tune.json", summary)
         (tmp / "gains.toml").write_text(render_gains(
@@ -184,3 +243,9 @@ def run_law(params: ModelParameters, scenario: Scenario, law_name: str, settings
                                      + markdown_table(["gain", "value"], [(n, f"{v:.4g}") for n, v in zip(names, res.best_x)])
                                      + "\n![convergence](convergence.png)\n")
     return summary
+
+
+def run_law(params: ModelParameters, scenario: Scenario, law_name: str, settings: PSOSettings, out: Path,
+            gains: Gains, progress: bool = True) -> dict:
+    """:func:`compute_law`, then :func:`write_law` into ``out``; returns the summary."""
+    return write_law(compute_law(params, scenario, law_name, settings, gains, progress), out)
