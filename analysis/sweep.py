@@ -320,13 +320,35 @@ def plot(summary, label: str, path: Path) -> None:
     save(fig, path)
 
 
-def run(out: Path, params: ModelParameters, controllers, speeds, classes, seeds: int, variations=("",),
-        duration: float = 8.0, gains: Gains | str | Path | None = None, scheduler: str | None = None,
-        progress: bool = True) -> list[dict]:
-    """Run the sweep into ``out``; ``gains``: as read (a Gains), a file, or None for the model's default file."""
+@dataclass
+class SweepStudy:
+    """What ``mrgear sweep`` computes (:func:`compute`), before :func:`write` writes it: every run's metrics row
+    (``rows``) and their summary per law, class, speed and variation (:func:`summarise`)."""
+
+    params: ModelParameters
+    controllers: list
+    speeds: list
+    classes: list
+    seeds: int
+    duration: float
+    cases: list
+    rows: list
+    summary: list
+    ledger: Path | None = None  # the finished runs' record beside the output, until the results are in place
+
+    @property
+    def model(self):
+        return self.params.numeric()
+
+
+def compute(params: ModelParameters, controllers, speeds, classes, seeds: int, variations=("",),
+            duration: float = 8.0, gains: Gains | str | Path | None = None, scheduler: str | None = None,
+            progress: bool = True, ledger_for: Path | None = None) -> SweepStudy:
+    """Every case of the sweep (locally or on Dask at ``scheduler``); ``gains``: as read (a Gains), a file, or None
+    for the model's default file.  ``ledger_for``: the output whose ledger (``.<name>.ledger-<hash>.jsonl``
+    beside it) records finished runs, so that an interrupted sweep resumes (None: no ledger)."""
     from . import checks
 
-    out = Path(out)
     classes = checks.runway_classes(classes)
     speeds = checks.speeds(speeds)
     seeds = checks.whole(seeds, "seeds")
@@ -337,11 +359,18 @@ def run(out: Path, params: ModelParameters, controllers, speeds, classes, seeds:
     model = params.numeric()
     if not model.roles.comfort:
         raise MrgearError(f"model '{model.name}' has no coordinate to rate for comfort (role occupant, seat or heave)")
-    comfort_signal, reference_acc, accs = model.roles.comfort[0], reference_signal(model), rms_signals(model)
     setup = SweepSetup.of(params, gains, duration)
     note_command("sweep")
     note_run(**params.provenance(), laws=law_settings(controllers, model, setup.gains))
     cases = make_cases(controllers, speeds, classes, seeds, variations)
+    ledger = None if ledger_for is None else _ledger(Path(ledger_for), cases, setup)
+    rows = execute(cases, setup, scheduler, ledger, progress)
+    summary = summarise(rows, model.roles.comfort[0], rms_signals(model))
+    return SweepStudy(params, list(controllers), speeds, classes, seeds, duration, cases, rows, summary, ledger)
+
+
+def _ledger(out: Path, cases, setup: SweepSetup) -> Path:
+    """The ledger of these cases and settings beside ``out``; a note on the ledgers of other settings there."""
     out.parent.mkdir(parents=True, exist_ok=True)
     ledger = out.parent / f".{out.name}.ledger-{_config_hash(cases, setup)}.jsonl"
     others = [p for p in out.parent.glob(f".{out.name}.ledger-*.jsonl") if p != ledger]
@@ -349,21 +378,27 @@ def run(out: Path, params: ModelParameters, controllers, speeds, classes, seeds:
         logger.warning(f"sweep: {len(others)} unfinished sweep(s) of other settings (model, parameters, gains, "
                        f"cases, options or code) beside {out}; their rows are not reused: "
                        f"{', '.join(p.name for p in others)}")
-    rows = execute(cases, setup, scheduler, ledger, progress)
-    summary = summarise(rows, comfort_signal, accs)
+    return ledger
+
+
+def write(study: SweepStudy, out: Path) -> list[dict]:
+    """``out/``: ``runs.csv``, ``summary.csv``, the comfort and runway figures with their CSVs and ``sweep.md``,
+    atomically; the rows."""
+    params, model, rows, summary, cases = study.params, study.model, study.rows, study.summary, study.cases
+    c, reference_acc, accs = model.roles.comfort[0], reference_signal(model), rms_signals(model)
     with atomic_output_dir(out) as tmp:
         keys = list(rows[0])
         write_csv(tmp / "runs.csv", keys, [[r[k] for k in keys] for r in rows])
-        c = comfort_signal
         header = ["controller", "runway_class", "speed_m_s", "variation", "realisations", f"{c}_wk_rms_mean",
                   f"{c}_wk_rms_min", f"{c}_wk_rms_max", f"{c}_vdv_mean"] + [f"{a}_rms_mean" for a in accs]
         write_csv(tmp / "summary.csv", header, summary)
         plot(summary, model.roles.label(c), tmp / "comfort_vs_speed.png")
-        ramp = plot_runway_start(scenario_for(cases[-1], model, duration), model, tmp / "runway_start.png")
+        ramp = plot_runway_start(scenario_for(cases[-1], model, study.duration), model, tmp / "runway_start.png")
         (tmp / "sweep.md").write_text(
             f"# Ride comfort of {markdown_code(params.model)} over runway roughness and taxi speed\n\n"
-            f"{len(rows)} runs of {duration:g} s: controllers {', '.join(controllers)}; speeds {', '.join(f'{v:g}' for v in speeds)} m/s; "
-            f"ISO 8608 classes {', '.join(classes)}; {seeds} realisations each. The vertical acceleration of "
+            f"{len(rows)} runs of {study.duration:g} s: controllers {', '.join(study.controllers)}; speeds "
+            f"{', '.join(f'{v:g}' for v in study.speeds)} m/s; "
+            f"ISO 8608 classes {', '.join(study.classes)}; {study.seeds} realisations each. The vertical acceleration of "
             f"`{c}` ({markdown_text(model.roles.label(c))}) weighted by ISO 2631-1 Wk (RMS in m/s^2, VDV in m/s^1.75).\n\n"
             "![comfort](comfort_vs_speed.png)\n\n"
             f"The roughness fades in over the first {ramp:g} s (raised cosine, `ramp_in` of the scenario) so that "
@@ -377,7 +412,19 @@ def run(out: Path, params: ModelParameters, controllers, speeds, classes, seeds:
                               for a, b, c, d, e, f, g, h, i, *rest in summary])
             + "\n`summary.csv` has the mean RMS acceleration of every coordinate but the unsprung ones "
             + f"({', '.join(f'`{a}`' for a in accs)}); `runs.csv` has every run.\n")
-    ledger.unlink(missing_ok=True)
+    return rows
+
+
+def run(out: Path, params: ModelParameters, controllers, speeds, classes, seeds: int, variations=("",),
+        duration: float = 8.0, gains: Gains | str | Path | None = None, scheduler: str | None = None,
+        progress: bool = True) -> list[dict]:
+    """:func:`compute` (resumable through the ledger beside ``out``), then :func:`write`; the ledger goes once the
+    results are in place.  Returns the rows."""
+    out = Path(out)
+    study = compute(params, controllers, speeds, classes, seeds, variations, duration, gains, scheduler, progress,
+                    ledger_for=out)
+    rows = write(study, out)
+    study.ledger.unlink(missing_ok=True)
     return rows
 
 
