@@ -317,9 +317,23 @@ VALIDATION_COLUMNS = ("sink_m_s", "stroke_measured_m", "stroke_m", "deviation", 
                       "reference_acceleration_rel_diff", "reference_agrees", "window_end_s", "energy_balance_rel_err")
 
 
-def run_validation(spec: DropsFile, out: Path, reference: bool = True, sensitivity: bool = True,
-                   dt: float = VALIDATION_DT) -> dict:
-    """Run ``spec``'s drops, the reference and the sensitivity sweep; write the outputs into ``out``."""
+@dataclass
+class Validation:
+    """What ``mrgear validate`` computes (:func:`compute_validation`), before :func:`write_validation` writes it."""
+
+    spec: DropsFile
+    params: object
+    nominal: list
+    references: list
+    rows: list
+    sweep: list
+    reference: bool
+    sensitivity: bool
+
+
+def compute_validation(spec: DropsFile, reference: bool = True, sensitivity: bool = True,
+                       dt: float = VALIDATION_DT) -> Validation:
+    """Run ``spec``'s drops, the reference solver's and the sensitivity sweep over the assumed values."""
     try:
         params = load_parameters(spec.params, spec.model)
     except ParameterError as err:
@@ -330,14 +344,28 @@ def run_validation(spec: DropsFile, out: Path, reference: bool = True, sensitivi
     refs = run_reference(spec, params, nominal) if reference else [None] * len(nominal)
     rows = [_row(spec, m, o, r) for m, o, r in zip(spec.drops, nominal, refs)]
     sweep = _sensitivity(spec, params, dt) if sensitivity else []
+    return Validation(spec, params, nominal, refs, rows, sweep, reference, sensitivity)
+
+
+def write_validation(result: Validation, out: Path) -> dict:
+    """``out/``: ``validation.csv``, ``sensitivity.csv``, the figures with their CSVs and the summaries, atomically."""
+    spec, params, nominal, refs, rows, sweep = (result.spec, result.params, result.nominal, result.references,
+                                                result.rows, result.sweep)
     with atomic_output_dir(out) as tmp:
         write_csv(tmp / "validation.csv", VALIDATION_COLUMNS, [[row[k] for k in VALIDATION_COLUMNS] for row in rows])
         header, table = _sensitivity_table(spec, params, nominal, sweep)
         write_csv(tmp / "sensitivity.csv", header, table)
         _figures(spec, nominal, refs, sweep, tmp)
-        (tmp / "summary.md").write_text(_summary(spec, params, rows, header, table, reference, sensitivity))
+        (tmp / "summary.md").write_text(_summary(spec, params, rows, header, table, result.reference,
+                                                 result.sensitivity))
         write_json(tmp / "summary.json", {"drops": rows, "sensitivity": [dict(zip(header, r)) for r in table]})
     return {"rows": rows, "sensitivity": sweep}
+
+
+def run_validation(spec: DropsFile, out: Path, reference: bool = True, sensitivity: bool = True,
+                   dt: float = VALIDATION_DT) -> dict:
+    """:func:`compute_validation`, then :func:`write_validation` into ``out``."""
+    return write_validation(compute_validation(spec, reference, sensitivity, dt), out)
 
 
 def _row(spec: DropsFile, measured: MeasuredDrop, fast: Outcome, ref: Outcome | None) -> dict:
