@@ -21,6 +21,8 @@ from pathlib import Path
 import numpy as np
 import sympy as sp
 
+from mrgear.sim.errors import MrgearError
+
 PAPER_DIR = Path(__file__).parent / "paper"
 
 
@@ -107,3 +109,40 @@ def load_printed(study: str = "aircraft10") -> PrintedModel:
     """The printed matrices of study file ``analysis/paper/<study>.toml``."""
     path = PAPER_DIR / f"{study}.toml"
     return _study(path, tomllib.loads(path.read_text())).printed
+
+
+#: The reproduction recipe's file name in PAPER_DIR: the steps of `mrgear reproduce`, their order and settings,
+#: and the paper's sections
+RECIPE = "recipe.toml"
+
+
+@dataclass(frozen=True)
+class RecipeStep:
+    """One step of the recipe: an mrgear command into ``results/<out>``, with its settings for this run."""
+
+    command: str
+    out: str
+    paper_section: bool
+    settings: dict
+
+
+def load_recipe(quick: bool = False, path: Path | None = None) -> tuple[str, list[RecipeStep]]:
+    """(the paper's model, the steps) of the recipe, each with its ``quick`` or ``full`` settings."""
+    import tomllib
+
+    path = PAPER_DIR / RECIPE if path is None else path
+    try:
+        raw = tomllib.loads(path.read_text(encoding="utf-8"))
+        steps = [RecipeStep(str(s["command"]), str(s["out"]), bool(s.get("paper_section", False)),
+                            dict(s.get("quick" if quick else "full", {}))) for s in raw["step"]]
+        return str(raw["recipe"]["model"]), steps
+    except (OSError, ValueError, KeyError, TypeError) as err:
+        raise MrgearError(f"{path}: the reproduction recipe is unreadable ({err})") from None
+
+
+def paper_sections(path: Path | None = None) -> tuple[str, ...]:
+    """The commands of the paper's own sections, in the recipe's order (() without a recipe: the paper hidden)."""
+    path = PAPER_DIR / RECIPE if path is None else path
+    if not path.is_file():
+        return ()
+    return tuple(s.command for s in load_recipe(path=path)[1] if s.paper_section)

@@ -28,8 +28,14 @@ from .output import markdown_code
 #: The order of sections: the pipeline's (a command not listed comes after, by directory name).
 COMMAND_ORDER = ("modal", "hysteresis", "simulate", "compare", "tune", "freq", "sweep", "droptest", "validate",
                  "touchdown", "fmu", "bench")
-#: The sections of the paper's reproduction (`mrgear reproduce`): a missing one is named as not run.
-PAPER_SECTIONS = ("modal", "hysteresis", "compare", "tune", "freq")
+
+
+def paper_sections() -> tuple[str, ...]:
+    """The sections of the paper's reproduction (its recipe, analysis/paper/recipe.toml): a missing one is named
+    as not run."""
+    from .paper_data import paper_sections as of_recipe
+
+    return of_recipe()
 
 
 def paper_intro() -> str | None:
@@ -95,7 +101,7 @@ def _is_paper_model(name: str) -> bool:
 
 def _intro(found: list[Section]) -> tuple[str, bool]:
     intro = paper_intro()
-    if intro is not None and any(_is_paper_model(s.model) for s in found if s.command in PAPER_SECTIONS):
+    if intro is not None and any(_is_paper_model(s.model) for s in found if s.command in paper_sections()):
         return intro, True
     models = sorted({s.model for s in found if s.model})
     listed = ", ".join(markdown_code(m) for m in models) or "none yet"
@@ -122,7 +128,7 @@ def _section(results: Path, section: Section) -> str:
 
 def _not_run(found: list[Section]) -> list[str]:
     done = {s.command for s in found}
-    return [f"## `mrgear {c}`\n\n*Not run: `mrgear {c}` writes `{c}/`.*\n" for c in PAPER_SECTIONS if c not in done]
+    return [f"## `mrgear {c}`\n\n*Not run: `mrgear {c}` writes `{c}/`.*\n" for c in paper_sections() if c not in done]
 
 
 def write(results: str | Path) -> Path:
