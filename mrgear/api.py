@@ -35,7 +35,7 @@ import numpy as np
 from mrgear.analysis import checks
 from mrgear.sim.errors import MrgearError
 
-__all__ = ["MrgearError", "Model", "load_model", "derive", "configure", "Modes", "FrequencyResponse",
+__all__ = ["MrgearError", "Model", "load_model", "derive", "derive_check", "configure", "Modes", "FrequencyResponse",
            "HysteresisLoops", "Tuning", "validate", "report", "reproduce"]
 
 logger = logging.getLogger(__name__)
@@ -129,6 +129,52 @@ def derive(model: str | Path, out_dir: str | Path | None = None) -> list[Path]:
     from mrgear.derive.codegen import generate
 
     return _described(generate, model, None if out_dir is None else Path(out_dir))
+
+
+def derive_check(models: Sequence[str | Path] = ()) -> list[Path]:
+    """Check that the generated modules of ``models`` are current, where the commands find them.
+
+    Parameters
+    ----------
+    models : sequence of str or Path
+        Shipped model names or description files (default: every shipped model).
+
+    Returns
+    -------
+    list of Path
+        The directories checked (each module where the commands look for it, else where ``derive``
+        would write it).
+
+    Raises
+    ------
+    MrgearError
+        One line naming every stale module and why, with the ``mrgear derive`` command that fixes it.
+
+    Examples
+    --------
+    >>> import mrgear
+    >>> [p.name for p in mrgear.api.derive_check(["quarter_car"])]
+    ['generated']
+    """
+    from mrgear import generated
+    from mrgear.derive.codegen import staleness
+    from mrgear.derive.description import load_model as load_description, refuse_shipped_name, shipped_models
+
+    stale, checked = [], []
+    for name in list(models) or shipped_models():
+        desc = _described(load_description, name)
+        _described(refuse_shipped_name, desc)
+        found = generated.find(desc.name)
+        directory = found.parent if found is not None else generated.output_directory()
+        if directory not in checked:
+            checked.append(directory)
+        reason = staleness(desc, directory)
+        if reason is not None:
+            stale.append((name, reason))
+    if stale:
+        again = generated.derive_command(*(str(n) for n, _ in stale) if models else ())
+        raise MrgearError(f"generated code is stale: {'; '.join(r for _, r in stale)}: run `{again}`")
+    return sorted(checked)
 
 
 def load_model(name_or_file: str | Path = DEFAULT_MODEL, params: str | Path | None = None,

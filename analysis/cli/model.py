@@ -4,34 +4,18 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from mrgear.sim.errors import MrgearError
-
 from .options import RESULTS, add_model_args, finite_float, load, parse_floats, positive_float, positive_int
 
 
 def cmd_derive(args) -> None:
-    from mrgear import api, generated
-    from mrgear.derive.codegen import staleness
-    from mrgear.derive.description import load_model, refuse_shipped_name, shipped_models
+    from mrgear import api
+    from mrgear.derive.description import shipped_models
 
-    names = args.models or shipped_models()
     if args.check:  # each model where commands find it (else where derive would write it)
-        stale, checked = [], set()
-        for name in names:
-            desc = load_model(name)
-            refuse_shipped_name(desc)
-            found = generated.find(desc.name)
-            directory = found.parent if found is not None else generated.output_directory()
-            checked.add(str(directory))
-            reason = staleness(desc, directory)
-            if reason is not None:
-                stale.append((name, reason))
-        if stale:
-            raise MrgearError(f"generated code is stale: {'; '.join(r for _, r in stale)}: run "
-                              f"`{generated.derive_command(*(n for n, _ in stale) if args.models else ())}`")
-        print(f"{', '.join(sorted(checked))}: up to date")
+        checked = api.derive_check(args.models)
+        print(f"{', '.join(str(d) for d in checked)}: up to date")
         return
-    for name in names:
+    for name in args.models or shipped_models():
         written = api.derive(name)
         print(f"{name}: " + (", ".join(str(p) for p in written) + " written" if written else "up to date"))
 
