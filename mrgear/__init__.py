@@ -24,11 +24,11 @@ import logging as _logging  # noqa: E402
 _logging.getLogger(__name__).addHandler(_logging.NullHandler())
 
 from mrgear.api import (FrequencyResponse, HysteresisLoops, Model, Modes, MrgearError, Tuning,  # noqa: E402
-                        configure, load_model, report, reproduce, validate)
+                        configure, derive_check, load_model, report, reproduce, validate)
 
 # ``mrgear.derive`` is the derivation subpackage, callable as mrgear.api.derive (see derive/__init__.py):
 # bound here so that it is the same object before and after any import of mrgear.derive.<module>.
 import mrgear.derive as derive  # noqa: E402
 
-__all__ = ["MrgearError", "Model", "load_model", "derive", "configure", "Modes", "FrequencyResponse",
+__all__ = ["MrgearError", "Model", "load_model", "derive", "derive_check", "configure", "Modes", "FrequencyResponse",
            "HysteresisLoops", "Tuning", "validate", "report", "reproduce"]

@@ -153,7 +153,7 @@ def derive_check(models: Sequence[str | Path] = ()) -> list[Path]:
     Examples
     --------
     >>> import mrgear
-    >>> [p.name for p in mrgear.api.derive_check(["quarter_car"])]
+    >>> [p.name for p in mrgear.derive_check(["quarter_car"])]
     ['generated']
     """
     from mrgear import generated
