@@ -99,9 +99,8 @@ def _curve_csv(path: Path, freqs, curves: dict[str, np.ndarray]) -> None:
 
 # ---------------------------------------------------------------- compute (no files)
 
-def frequency_responses(params, freqs, voltage) -> dict:
+def frequency_responses(params, model, freqs, voltage) -> dict:
     """The structural view's response of every shown coordinate (:func:`response_outputs`) and its peaks."""
-    model = linear_view(params)  # tires and struts at their static state
     sys = fr.linear_system(model, fr.structural_damping(params, voltage, model), name="structural")
     curves, peak_rows = {}, []
     outputs = response_outputs(model)
@@ -113,9 +112,8 @@ def frequency_responses(params, freqs, voltage) -> dict:
     return {"outputs": outputs, "curves": curves, "peaks": peak_rows}
 
 
-def bode_curves(params, freqs, voltage, tires, outputs: list[str] | None = None) -> dict:
+def bode_curves(params, model, freqs, voltage, tires, outputs: list[str] | None = None) -> dict:
     """Structural and small-signal responses of the compared displacements (:func:`compare_outputs`)."""
-    model = linear_view(params)  # tires and struts at their static state
     w = ssr.tire_weights(model, tires)
     views = {"structural": fr.linear_system(model, fr.structural_damping(params, voltage, model)),
              "small-signal": fr.linear_system(model, small_signal=params, voltage=voltage)}
@@ -125,10 +123,9 @@ def bode_curves(params, freqs, voltage, tires, outputs: list[str] | None = None)
     return {"outputs": chosen, "views": list(views), "curves": curves}
 
 
-def views_and_stepped_sine(params, freqs, sine_freqs, voltage, amplitude, tires, progress, sine: dict,
+def views_and_stepped_sine(params, model, freqs, sine_freqs, voltage, amplitude, tires, progress, sine: dict,
                            outputs: list[str] | None = None) -> dict:
     """The linear views, the harmonic balance and the nonlinear stepped sine of the compared outputs."""
-    model = linear_view(params)  # tires and struts at their static state
     w = ssr.tire_weights(model, tires)
     st = fr.linear_system(model, fr.structural_damping(params, voltage, model))
     sm = fr.linear_system(model, small_signal=params, voltage=voltage)
@@ -152,9 +149,8 @@ def views_and_stepped_sine(params, freqs, sine_freqs, voltage, amplitude, tires,
             "peaks": peak_rows, "settling": settle_rows, "model": model}
 
 
-def amplitude_study(params, sine_freqs, voltage, amplitudes, progress, sine: dict) -> list[tuple]:
+def amplitude_study(params, model, sine_freqs, voltage, amplitudes, progress, sine: dict) -> list[tuple]:
     """Where the nonlinear reference_output response sits between the small-signal (0) and structural (1) views."""
-    model = linear_view(params)  # tires and struts at their static state
     w = np.ones(len(model.inputs))
     st = fr.linear_system(model, fr.structural_damping(params, voltage, model))
     sm = fr.linear_system(model, small_signal=params, voltage=voltage)
@@ -173,9 +169,8 @@ def amplitude_study(params, sine_freqs, voltage, amplitudes, progress, sine: dic
     return rows
 
 
-def voltage_sweep(params, freqs, sine_freqs, voltages, amplitude, progress, sine: dict) -> dict:
+def voltage_sweep(params, model, freqs, sine_freqs, voltages, amplitude, progress, sine: dict) -> dict:
     """The reference output's small-signal and stepped-sine responses at each voltage, and their peaks."""
-    model = linear_view(params)  # tires and struts at their static state
     w = np.ones(len(model.inputs))
     ref = reference_output(model)
     rows, small_signal, stepped = [], {}, {}
@@ -234,17 +229,17 @@ def compute(params: ModelParameters, voltage: float = 0.0, amplitude: float = 0.
         raise ValueError(f"need 0 < fmin < fmax (got {fmin}, {fmax})")
     freqs = np.logspace(np.log10(fmin), np.log10(fmax), 600)
     sine_freqs = np.logspace(np.log10(max(fmin, 0.3)), np.log10(fmax), sine_points)
-    model = linear_view(params)  # tires and struts at their static state
+    model = linear_view(params)  # tires and struts at their static state, once for every view
     compare_outputs(model, outputs)  # an unknown output, before any work
     modes = modal.natural_frequencies(model)
-    responses = frequency_responses(params, freqs, voltage)
-    bode = bode_curves(params, freqs, voltage, tires, outputs)
-    views = views_and_stepped_sine(params, freqs, sine_freqs, voltage, amplitude, tires, progress, sine, outputs)
+    responses = frequency_responses(params, model, freqs, voltage)
+    bode = bode_curves(params, model, freqs, voltage, tires, outputs)
+    views = views_and_stepped_sine(params, model, freqs, sine_freqs, voltage, amplitude, tires, progress, sine, outputs)
     # the sweep and the amplitude study look at the low modes, where the peaks move
     resonance = np.logspace(np.log10(max(fmin, 0.5)), np.log10(max(min(fmax, 5.0), fmin * 1.01)),
                             min(24, sine_points))
-    sweep = voltage_sweep(params, freqs, resonance, voltages, amplitude, progress, sine)
-    study = amplitude_study(params, resonance, voltage, (1e-5, 1e-4, 1e-3, 5e-3, 2e-2), progress, sine)
+    sweep = voltage_sweep(params, model, freqs, resonance, voltages, amplitude, progress, sine)
+    study = amplitude_study(params, model, resonance, voltage, (1e-5, 1e-4, 1e-3, 5e-3, 2e-2), progress, sine)
     return FrequencyStudy(params, voltage, amplitude, tires, freqs, sine_freqs, modes, responses, bode, views,
                           sweep, study)
 
