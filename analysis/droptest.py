@@ -245,6 +245,11 @@ def write_touchdown(out: Path, params, results, sink: float, nose_up_deg: float,
         summary = r.summary()
         row["load_factor"] = summary["load_factor"]
         row["energy_balance_rel_err"] = summary["energy_balance_rel_err"]
+        row["rebound_velocity_m_s"] = summary["rebound_velocity_m_s"]
+        for tire, off in r.tires_off_ground().items():
+            row[f"{tire}_airborne_s"] = off["airborne_s"]
+        if summary["hold_moment_max_Nm"] is not None:
+            row["hold_moment_max_Nm"] = summary["hold_moment_max_Nm"]
         rows.append(row)
     with atomic_output_dir(out) as tmp:
         keys = list(rows[0])
@@ -262,7 +267,7 @@ def write_touchdown(out: Path, params, results, sink: float, nose_up_deg: float,
         save(fig, tmp / "touchdown.png")
         (tmp / "summary.md").write_text(
             f"# Touchdown of {markdown_code(params.model)}\n\n{sink:g} m/s sink, {nose_up_deg:g} deg nose up, roll {roll_deg:g} "
-            f"deg{_rollout_text(scenario, drop)}.\n\n![touchdown](touchdown.png)\n\n"
+            f"deg{_rollout_text(scenario, drop)}.{_hold_text(results[0])}\n\n![touchdown](touchdown.png)\n\n"
             + markdown_table(["controller", "element", "kind", "F max [N]", "stroke max [m]", "bottomed"],
                              [(g[0], g[1], g[2], f"{g[3]:.4g}", f"{g[4]:.4g}", g[5]) for g in gears]) + "\n"
             # one column per law: the summary has a row per quantity (summary.csv has a row per law)
@@ -279,6 +284,20 @@ def rollout_speed(scenario) -> tuple[float, float]:
     """(speed at touchdown, m/s; acceleration, m/s^2) of a roll-out scenario: the lift follows its square."""
     return (float(getattr(scenario.runway, "speed", scenario.taxi_speed)),
             float(getattr(scenario.runway, "acceleration", 0.0)))
+
+
+def _hold_text(result) -> str:
+    """The attitude hold of a touchdown in words (empty without one)."""
+    m = result.drop.model
+    if m.hold_on is None:
+        return ""
+    j = m.index(m.hold_on)
+    case = result.case
+    when = ("held for the whole run" if case.derotation_time is None else
+            f"held until {case.derotation_time:g} s, then moved to level at {np.degrees(case.derotation_rate):.3g} deg/s")
+    return (f" The pilot's attitude hold acts on {markdown_code(m.hold_on)} ({m.B_h[j, 0]:.4g} N m/rad, "
+            f"{m.B_hd[j, 0]:.4g} N m s/rad); its reference, the touchdown attitude, is {when}. "
+            "`hold_moment_max_Nm` is the largest moment it needed.")
 
 
 def _rollout_text(scenario, drop) -> str:

@@ -144,9 +144,12 @@ def drop_start_values(params, desc, case) -> dict[str, float]:
     from mrgear.sim import drop as D
 
     drop = D.setup(params, case.lift)
-    out = _state_start_values(drop.structure, D.initial_state(drop, case))
+    x0 = D.initial_state(drop, case)
+    out = _state_start_values(drop.structure, x0)
     if case.lift is not None and desc.gravity is not None and desc.gravity.lift_factor:
         out[desc.gravity.lift_factor] = float(case.lift)
+    if desc.attitude_hold is not None:  # held at the touchdown attitude, as a touchdown holds it
+        out[desc.attitude_hold.reference] = float(x0[drop.model.index(desc.attitude_hold.on)])
     return out
 
 
@@ -246,6 +249,10 @@ def variables(params, desc) -> tuple[list[Variable], dict[str, int]]:
     units = {p.name: p.unit for p in desc.parameters}
     notes = {p.name: p.description for p in desc.parameters}
     out = [Variable(p, "parameter", "fixed", params.values[p], _unit(units[p]), notes[p]) for p in sorted(params.values)]
+    if desc.attitude_hold is not None:  # the FMU holds the reference attitude at a parameter (derive.ccode)
+        hold = desc.attitude_hold
+        out.append(Variable(hold.reference, "parameter", "fixed", 0.0, "rad",
+                            f"attitude the hold on {hold.on} holds (rad; a touchdown start: the touchdown attitude)"))
     out += [Variable(n, "parameter", "fixed", v, _unit(u), d) for n, v, u, d in
             sim_element_parameters(params, desc, layout_sim)]
     layout = {"VR_GROUND": len(out)}

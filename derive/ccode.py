@@ -26,12 +26,25 @@ MATRIX_ARGUMENTS = (
 )
 
 
+def _matrix(model: DerivedModel, attr: str) -> sp.Matrix:
+    """A matrix of the C runtime: the model's, with an attitude hold's reference held at a parameter.
+
+    The FMU holds each held reference attitude (``[attitude_hold]``) constant at a parameter of
+    its own name, so its inputs enter the constant generalized forces: ``Q_0 + B_h r``.
+    """
+    mat = getattr(model, attr)
+    if attr == "constant_force" and model.held:
+        mat = mat + model.hold_input * sp.Matrix(model.held)
+    return mat
+
+
 def matrices_function(model: DerivedModel, value_reference: dict[str, int]) -> str:
     """The C text of ``model_matrices`` with parameter ``name`` read from ``r[value_reference[name]]``."""
     rename = {sp.Symbol(p.name, real=True): sp.Symbol(f"p_{p.name}", real=True) for p in model.description.parameters}
+    rename |= {r: sp.Symbol(f"p_{r.name}", real=True) for r in model.held}
     entries = []
     for arg, attr in MATRIX_ARGUMENTS:
-        mat = getattr(model, attr)
+        mat = _matrix(model, attr)
         for i in range(mat.rows):
             for j in range(mat.cols):
                 if mat[i, j] != 0:
@@ -41,7 +54,7 @@ def matrices_function(model: DerivedModel, value_reference: dict[str, int]) -> s
     args = ", ".join(f"double *{arg}" for arg, _ in MATRIX_ARGUMENTS)
     lines = [f"static void model_matrices(const double *r, {args}) {{", "    int i;"]
     for arg, attr in MATRIX_ARGUMENTS:
-        mat = getattr(model, attr)
+        mat = _matrix(model, attr)
         if mat.rows * mat.cols:
             lines.append(f"    for (i = 0; i < {mat.rows * mat.cols}; i++) {arg}[i] = 0.0;")
     lines += [f"    const double {s} = r[{value_reference[s[2:]]}];" for s in used]

@@ -50,6 +50,10 @@ MATRICES = (
     ("stroke_ground_matrix", "stroke_ground", "S_g (forces x inputs): strokes s = S q + S_g x_g (a tire's stroke includes the ground)."),
     ("ground_stiffness_matrix", "ground_stiffness", "K_gg (inputs x inputs): d2V/dx_g2, the springs' ground-ground block (energy balance)."),
     ("ground_damping_matrix", "ground_damping", "C_gg (inputs x inputs): d2D/dx_g'2, the dampers' ground-ground block (energy balance)."),
+    ("hold_input_matrix", "hold_input", "B_h (n x held): held reference attitude -> generalized forces (no columns without [attitude_hold])."),
+    ("hold_rate_input_matrix", "hold_rate_input", "B_hd (n x held): held reference rate -> generalized forces."),
+    ("hold_stiffness_matrix", "hold_stiffness", "K_hh (held x held): d2V/dr2, the hold spring's reference-reference block (energy balance)."),
+    ("hold_damping_matrix", "hold_damping", "C_hh (held x held): d2D/dr'2, the hold damper's reference-reference block (energy balance)."),
 )
 
 
@@ -82,6 +86,13 @@ def _gravity_literal(desc: ModelDescription) -> dict | None:
     if g is None:
         return None
     return {"acceleration": g.acceleration, "lift_factor": g.lift_factor, "lift_on": g.lift_on, "on": list(g.on)}
+
+
+def _hold_literal(desc: ModelDescription) -> dict | None:
+    h = desc.attitude_hold
+    if h is None:
+        return None
+    return {"on": h.on, "reference": h.reference, "stiffness": h.stiffness, "damping": h.damping}
 
 
 def render_module(model: DerivedModel) -> str:
@@ -123,6 +134,8 @@ def render_module(model: DerivedModel) -> str:
         f"FORCE_KINDS = {tuple(f.kind for f in desc.forces)!r}",
         "#: [gravity] of the description: parameter names and coordinates (None: no gravity).",
         f"GRAVITY = {_gravity_literal(desc)!r}",
+        "#: [attitude_hold] of the description: the held rotation, its reference and parameter names (None: no hold).",
+        f"ATTITUDE_HOLD = {_hold_literal(desc)!r}",
         "#: (name, group, kind, unit) of every parameter, sorted by name.",
         "PARAMETERS = (",
         *[f"    {(p.name, p.group, p.kind, p.unit)!r}," for p in parameters],
@@ -161,6 +174,10 @@ def render_equations(model: DerivedModel) -> str:
         names[gd] = rf"\dot{{{i.latex}}}"
     for f, F in zip(desc.forces, model.forces):
         names[F] = f.latex
+    if desc.attitude_hold is not None:
+        on = next(c for c in desc.coordinates if c.name == desc.attitude_hold.on)
+        names[model.held[0]] = rf"{on.latex}^{{ref}}"
+        names[model.held_d[0]] = rf"\dot{{{on.latex}}}^{{ref}}"
     lines = [
         f"# Equations of motion of `{desc.name}`",
         "",

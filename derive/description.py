@@ -124,6 +124,25 @@ class Gravity:
 
 
 @dataclass(frozen=True)
+class AttitudeHold:
+    """A pilot's attitude hold (``[attitude_hold]``): a torsional spring ``stiffness``
+    (N m/rad) and damper ``damping`` (N m s/rad) between the rotation ``on`` and a
+    prescribed reference attitude ``reference`` (rad), the attitude the pilot holds with
+    the elevator.  Its potential ``k (q - r)^2 / 2`` and dissipation ``c (q' - r')^2 / 2``
+    enter Lagrange's equation like any spring and damper; the simulation prescribes
+    ``r(t)`` (hold the touchdown attitude, then lower the nose)."""
+
+    on: str                  # the coordinate held (a rotation, rad)
+    stiffness: str           # parameter name, N m/rad
+    damping: str             # parameter name, N m s/rad
+
+    @property
+    def reference(self) -> str:
+        """The name of the prescribed reference attitude (an input of the equations)."""
+        return f"{self.on}_held"
+
+
+@dataclass(frozen=True)
 class ModelDescription:
     name: str
     title: str
@@ -137,6 +156,7 @@ class ModelDescription:
     source: Path
     source_sha256: str
     gravity: Gravity | None = None
+    attitude_hold: AttitudeHold | None = None
 
 
 #: What a coordinate is for the analysis (figures, metrics, comfort, tuning); "other" when not said.
@@ -158,6 +178,7 @@ TABLE_KEYS = {
     "damper": ({"name", "damping", "between"}, set()),
     "force": ({"name", "top", "bottom"}, {"label", "latex", "gear", "input", "kind"}),
     "gravity": ({"acceleration"}, {"lift_factor", "lift_on", "on"}),
+    "attitude_hold": ({"on", "stiffness", "damping"}, set()),
 }
 #: Keys whose value is a list of names rather than a string.
 _LIST_KEYS = {"between", "on"}
@@ -188,7 +209,7 @@ class _Reader:
                 self.fail(f"missing [[{table}]] tables")
             return []
         items = raw[table]
-        single = table in ("model", "gravity")
+        single = table in ("model", "gravity", "attitude_hold")
         if single:
             items = [items]
         if not isinstance(items, list) or not all(isinstance(i, dict) for i in items):
@@ -207,7 +228,7 @@ class _Reader:
                 if key not in _LIST_KEYS and not isinstance(value, str):
                     self.fail(f"{label}: {key} = {value!r}: must be a string")
                 self.text(label, key, value)
-            if table == "gravity":
+            if table in ("gravity", "attitude_hold"):
                 continue
             name = item["name"]
             if not _IDENTIFIER.fullmatch(name) or keyword.iskeyword(name) or name in RESERVED_NAMES:
@@ -383,6 +404,7 @@ def load_model(name_or_path: str | Path) -> ModelDescription:
         forces.append(ForceElement(f["name"], f["top"], f["bottom"], f.get("label", f["name"]),
                                    f.get("latex", f["name"]), f.get("gear", f.get("label", f["name"])), ground, kind))
     gravity = _gravity(raw, check, declared, coordinates) if "gravity" in raw else None
+    hold = _attitude_hold(raw, check, declared, coordinates, endpoints) if "attitude_hold" in raw else None
 
     return ModelDescription(
         name=head["name"],
@@ -397,6 +419,7 @@ def load_model(name_or_path: str | Path) -> ModelDescription:
         source=path,
         source_sha256=hashlib.sha256(raw_bytes).hexdigest(),
         gravity=gravity,
+        attitude_hold=hold,
     )
 
 
@@ -416,6 +439,23 @@ def _gravity(raw: dict, check: _Reader, parameters: dict[str, Parameter], coordi
     if ("lift_factor" in table) != ("lift_on" in table):
         check.fail("[gravity] lift_factor and lift_on go together")
     return Gravity(table["acceleration"], tuple(on), table.get("lift_factor"), table.get("lift_on"))
+
+
+def _attitude_hold(raw: dict, check: _Reader, parameters: dict[str, Parameter], coordinates: tuple[Coordinate, ...],
+                   endpoints: set[str]) -> AttitudeHold:
+    """The [attitude_hold] table: a torsional spring and damper from a rotation to its held reference."""
+    table = check.entries(raw, "attitude_hold")[0]
+    on = table["on"]
+    rotations = [c.name for c in coordinates if c.unit == "rad"]
+    if not isinstance(on, str) or on not in rotations:
+        check.fail(f"[attitude_hold] on = {on!r}: must be a rotation coordinate (unit = \"rad\"); this model's: "
+                   f"{rotations}")
+    for key in ("stiffness", "damping"):
+        check.coefficient("[attitude_hold]", key, table[key], parameters)
+    hold = AttitudeHold(on, table["stiffness"], table["damping"])
+    if hold.reference in endpoints or hold.reference in parameters:
+        check.fail(f"[attitude_hold] the held reference is named '{hold.reference}', which the model already uses")
+    return hold
 
 
 def _input_under(bottom: str, elements, inputs: set[str]) -> str | None:

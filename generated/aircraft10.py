@@ -3,9 +3,9 @@
 GENERATED FILE - DO NOT EDIT.  Regenerate with `mrgear derive <its source file>`.
 Generator:   mrgear derive/codegen.py
 Source:      aircraft10.toml
-Source hash: a1dfd50e0913c684d05b7e4f0e6fe54c65bd31a7e338d8fe0ac123bd6af2b53e
+Source hash: 73b0c97bfd8fb0705ccc944f3b575e7f1e91f4abca6009356f13ab55fbe447d9
 SymPy:       1.14.0
-Module hash: 75ab6f31bcb43eb80715982eec2ef50ce088e2272e8a3007775eaf197de72b5e
+Module hash: 555713bd5d33e6d93f0d12aa77895864faa90ecdbe2674ba1b0b061c7f5aad4b
 """
 
 from collections.abc import Mapping
@@ -13,7 +13,7 @@ from collections.abc import Mapping
 import numpy as np
 
 MODEL_NAME = "aircraft10"
-SOURCE_SHA256 = "a1dfd50e0913c684d05b7e4f0e6fe54c65bd31a7e338d8fe0ac123bd6af2b53e"
+SOURCE_SHA256 = "73b0c97bfd8fb0705ccc944f3b575e7f1e91f4abca6009356f13ab55fbe447d9"
 SYMPY_VERSION = "1.14.0"
 COORDINATES = ('xp1', 'xp2', 'xk1', 'xk2', 'x', 'theta', 'beta', 'xt1', 'xt2', 'xt3')
 COORDINATE_LABELS = ('pilot 1', 'pilot 2', 'seat 1', 'seat 2', 'bounce', 'pitch', 'roll', 'front gear', 'rear-left gear', 'rear-right gear')
@@ -30,6 +30,8 @@ FORCE_INPUTS = ('xg1', 'xg2', 'xg3')
 FORCE_KINDS = ('mr_damper', 'mr_damper', 'mr_damper')
 #: [gravity] of the description: parameter names and coordinates (None: no gravity).
 GRAVITY = None
+#: [attitude_hold] of the description: the held rotation, its reference and parameter names (None: no hold).
+ATTITUDE_HOLD = None
 #: (name, group, kind, unit) of every parameter, sorted by name.
 PARAMETERS = (
     ('I_pitch', 'airframe', 'inertia', 'kg m^2'),
@@ -381,6 +383,30 @@ def ground_damping_matrix(p: Mapping[str, float]) -> np.ndarray:
     return out
 
 
+def hold_input_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """B_h (n x held): held reference attitude -> generalized forces (no columns without [attitude_hold])."""
+    out = np.zeros((10, 0))
+    return out
+
+
+def hold_rate_input_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """B_hd (n x held): held reference rate -> generalized forces."""
+    out = np.zeros((10, 0))
+    return out
+
+
+def hold_stiffness_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """K_hh (held x held): d2V/dr2, the hold spring's reference-reference block (energy balance)."""
+    out = np.zeros((0, 0))
+    return out
+
+
+def hold_damping_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """C_hh (held x held): d2D/dr'2, the hold damper's reference-reference block (energy balance)."""
+    out = np.zeros((0, 0))
+    return out
+
+
 #: M, C, K as SymPy strings (read them with derive.expressions.parse), for symbolic comparisons.
 SYMBOLIC = {
     "mass": (
@@ -439,4 +465,8 @@ def matrices(p: Mapping[str, float]) -> dict[str, np.ndarray]:
         "stroke_ground": stroke_ground_matrix(p),
         "ground_stiffness": ground_stiffness_matrix(p),
         "ground_damping": ground_damping_matrix(p),
+        "hold_input": hold_input_matrix(p),
+        "hold_rate_input": hold_rate_input_matrix(p),
+        "hold_stiffness": hold_stiffness_matrix(p),
+        "hold_damping": hold_damping_matrix(p),
     }

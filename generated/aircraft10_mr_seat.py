@@ -3,9 +3,9 @@
 GENERATED FILE - DO NOT EDIT.  Regenerate with `mrgear derive <its source file>`.
 Generator:   mrgear derive/codegen.py
 Source:      aircraft10_mr_seat.toml
-Source hash: c6211cfe8a636eaaeecd6e3f2b061bff1129ef357a184582e5d41b1bae707eb4
+Source hash: 6f737ee8923ab5f44a7ae5c1501c8da9f114a34e77bf21028d61b8749ea1f856
 SymPy:       1.14.0
-Module hash: ac8adbb44a445db3f1b399088aa1057e91dcd8629c35a4d5ac61b74ce79e93da
+Module hash: ceb3c95ff1665346d8ddf9bfa8a4da409b96fc134b7be7bdc7f01f79095938e2
 """
 
 from collections.abc import Mapping
@@ -13,7 +13,7 @@ from collections.abc import Mapping
 import numpy as np
 
 MODEL_NAME = "aircraft10_mr_seat"
-SOURCE_SHA256 = "c6211cfe8a636eaaeecd6e3f2b061bff1129ef357a184582e5d41b1bae707eb4"
+SOURCE_SHA256 = "6f737ee8923ab5f44a7ae5c1501c8da9f114a34e77bf21028d61b8749ea1f856"
 SYMPY_VERSION = "1.14.0"
 COORDINATES = ('xp1', 'xp2', 'xk1', 'xk2', 'x', 'theta', 'beta', 'xt1', 'xt2', 'xt3')
 COORDINATE_LABELS = ('pilot 1', 'pilot 2', 'seat 1', 'seat 2', 'bounce', 'pitch', 'roll', 'front gear', 'rear-left gear', 'rear-right gear')
@@ -30,6 +30,8 @@ FORCE_INPUTS = ('xg1', 'xg2', 'xg3', None)
 FORCE_KINDS = ('mr_damper', 'mr_damper', 'mr_damper', 'mr_damper')
 #: [gravity] of the description: parameter names and coordinates (None: no gravity).
 GRAVITY = None
+#: [attitude_hold] of the description: the held rotation, its reference and parameter names (None: no hold).
+ATTITUDE_HOLD = None
 #: (name, group, kind, unit) of every parameter, sorted by name.
 PARAMETERS = (
     ('I_pitch', 'airframe', 'inertia', 'kg m^2'),
@@ -392,6 +394,30 @@ def ground_damping_matrix(p: Mapping[str, float]) -> np.ndarray:
     return out
 
 
+def hold_input_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """B_h (n x held): held reference attitude -> generalized forces (no columns without [attitude_hold])."""
+    out = np.zeros((10, 0))
+    return out
+
+
+def hold_rate_input_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """B_hd (n x held): held reference rate -> generalized forces."""
+    out = np.zeros((10, 0))
+    return out
+
+
+def hold_stiffness_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """K_hh (held x held): d2V/dr2, the hold spring's reference-reference block (energy balance)."""
+    out = np.zeros((0, 0))
+    return out
+
+
+def hold_damping_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """C_hh (held x held): d2D/dr'2, the hold damper's reference-reference block (energy balance)."""
+    out = np.zeros((0, 0))
+    return out
+
+
 #: M, C, K as SymPy strings (read them with derive.expressions.parse), for symbolic comparisons.
 SYMBOLIC = {
     "mass": (
@@ -450,4 +476,8 @@ def matrices(p: Mapping[str, float]) -> dict[str, np.ndarray]:
         "stroke_ground": stroke_ground_matrix(p),
         "ground_stiffness": ground_stiffness_matrix(p),
         "ground_damping": ground_damping_matrix(p),
+        "hold_input": hold_input_matrix(p),
+        "hold_rate_input": hold_rate_input_matrix(p),
+        "hold_stiffness": hold_stiffness_matrix(p),
+        "hold_damping": hold_damping_matrix(p),
     }

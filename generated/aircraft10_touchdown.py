@@ -3,9 +3,9 @@
 GENERATED FILE - DO NOT EDIT.  Regenerate with `mrgear derive <its source file>`.
 Generator:   mrgear derive/codegen.py
 Source:      aircraft10_touchdown.toml
-Source hash: d756302acb0502c7cb1ff5c52dd32bd1e230f382acde0fa9841222cfa1c52015
+Source hash: 5c1c26878dc3ba65d80b2b6ee4d51e0f9434bc6ea3665625f8ac1078f816e147
 SymPy:       1.14.0
-Module hash: d24f8844fdab4b2d8b1339a9adffb05da4ac4a2ef326abe75cfdff2b1806359f
+Module hash: ee323c879c8fa46dc601cd5708857638940ac900012011d4e5e8632c5ca1abfc
 """
 
 from collections.abc import Mapping
@@ -13,7 +13,7 @@ from collections.abc import Mapping
 import numpy as np
 
 MODEL_NAME = "aircraft10_touchdown"
-SOURCE_SHA256 = "d756302acb0502c7cb1ff5c52dd32bd1e230f382acde0fa9841222cfa1c52015"
+SOURCE_SHA256 = "5c1c26878dc3ba65d80b2b6ee4d51e0f9434bc6ea3665625f8ac1078f816e147"
 SYMPY_VERSION = "1.14.0"
 COORDINATES = ('xp1', 'xp2', 'xk1', 'xk2', 'x', 'theta', 'beta', 'xt1', 'xt2', 'xt3')
 COORDINATE_LABELS = ('pilot 1', 'pilot 2', 'seat 1', 'seat 2', 'bounce', 'pitch', 'roll', 'front gear', 'rear-left gear', 'rear-right gear')
@@ -30,6 +30,8 @@ FORCE_INPUTS = ('xg1', 'xg2', 'xg3', 'xg1', 'xg2', 'xg3')
 FORCE_KINDS = ('mr_strut', 'mr_strut', 'mr_strut', 'tire', 'tire', 'tire')
 #: [gravity] of the description: parameter names and coordinates (None: no gravity).
 GRAVITY = {'acceleration': 'g', 'lift_factor': 'L', 'lift_on': 'x', 'on': ['xp1', 'xp2', 'xk1', 'xk2', 'x', 'xt1', 'xt2', 'xt3']}
+#: [attitude_hold] of the description: the held rotation, its reference and parameter names (None: no hold).
+ATTITUDE_HOLD = {'on': 'theta', 'reference': 'theta_held', 'stiffness': 'k_hold', 'damping': 'c_hold'}
 #: (name, group, kind, unit) of every parameter, sorted by name.
 PARAMETERS = (
     ('I_pitch', 'airframe', 'inertia', 'kg m^2'),
@@ -38,6 +40,7 @@ PARAMETERS = (
     ('M', 'airframe', 'mass', 'kg'),
     ('a', 'geometry', 'length', 'm'),
     ('b', 'geometry', 'length', 'm'),
+    ('c_hold', 'attitude_hold', 'damping', 'N m s/rad'),
     ('ck1', 'seats', 'damping', 'N s/m'),
     ('ck2', 'seats', 'damping', 'N s/m'),
     ('cp1', 'pilots', 'damping', 'N s/m'),
@@ -46,6 +49,7 @@ PARAMETERS = (
     ('e', 'geometry', 'length', 'm'),
     ('g', 'environment', 'acceleration', 'm/s^2'),
     ('k', 'geometry', 'length', 'm'),
+    ('k_hold', 'attitude_hold', 'stiffness', 'N m/rad'),
     ('kk1', 'seats', 'stiffness', 'N/m'),
     ('kk2', 'seats', 'stiffness', 'N/m'),
     ('kp1', 'pilots', 'stiffness', 'N/m'),
@@ -89,6 +93,7 @@ def mass_matrix(p: Mapping[str, float]) -> np.ndarray:
 
 def damping_matrix(p: Mapping[str, float]) -> np.ndarray:
     """Viscous damping matrix C (n x n), MR dampers excluded."""
+    c_hold = p["c_hold"]
     ck1 = p["ck1"]
     ck2 = p["ck2"]
     cp1 = p["cp1"]
@@ -122,13 +127,14 @@ def damping_matrix(p: Mapping[str, float]) -> np.ndarray:
     out[5, 2] = _t3
     out[5, 3] = _t5
     out[5, 4] = _t6
-    out[5, 5] = ck1*l**2 + ck2*k**2
+    out[5, 5] = c_hold + ck1*l**2 + ck2*k**2
     return out
 
 
 def stiffness_matrix(p: Mapping[str, float]) -> np.ndarray:
     """Stiffness matrix K (n x n)."""
     k = p["k"]
+    k_hold = p["k_hold"]
     kk1 = p["kk1"]
     kk2 = p["kk2"]
     kp1 = p["kp1"]
@@ -161,7 +167,7 @@ def stiffness_matrix(p: Mapping[str, float]) -> np.ndarray:
     out[5, 2] = _t3
     out[5, 3] = _t5
     out[5, 4] = _t6
-    out[5, 5] = k**2*kk2 + kk1*l**2
+    out[5, 5] = k**2*kk2 + k_hold + kk1*l**2
     return out
 
 
@@ -336,6 +342,38 @@ def ground_damping_matrix(p: Mapping[str, float]) -> np.ndarray:
     return out
 
 
+def hold_input_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """B_h (n x held): held reference attitude -> generalized forces (no columns without [attitude_hold])."""
+    k_hold = p["k_hold"]
+    out = np.zeros((10, 1))
+    out[5, 0] = k_hold
+    return out
+
+
+def hold_rate_input_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """B_hd (n x held): held reference rate -> generalized forces."""
+    c_hold = p["c_hold"]
+    out = np.zeros((10, 1))
+    out[5, 0] = c_hold
+    return out
+
+
+def hold_stiffness_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """K_hh (held x held): d2V/dr2, the hold spring's reference-reference block (energy balance)."""
+    k_hold = p["k_hold"]
+    out = np.zeros((1, 1))
+    out[0, 0] = k_hold
+    return out
+
+
+def hold_damping_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """C_hh (held x held): d2D/dr'2, the hold damper's reference-reference block (energy balance)."""
+    c_hold = p["c_hold"]
+    out = np.zeros((1, 1))
+    out[0, 0] = c_hold
+    return out
+
+
 #: M, C, K as SymPy strings (read them with derive.expressions.parse), for symbolic comparisons.
 SYMBOLIC = {
     "mass": (
@@ -356,7 +394,7 @@ SYMBOLIC = {
         ('-cp1', '0', 'ck1 + cp1', '0', '-ck1', 'ck1*l', '0', '0', '0', '0'),
         ('0', '-cp2', '0', 'ck2 + cp2', '-ck2', 'ck2*k', '0', '0', '0', '0'),
         ('0', '0', '-ck1', '-ck2', 'ck1 + ck2', '-ck1*l - ck2*k', '0', '0', '0', '0'),
-        ('0', '0', 'ck1*l', 'ck2*k', '-ck1*l - ck2*k', 'ck1*l**2 + ck2*k**2', '0', '0', '0', '0'),
+        ('0', '0', 'ck1*l', 'ck2*k', '-ck1*l - ck2*k', 'c_hold + ck1*l**2 + ck2*k**2', '0', '0', '0', '0'),
         ('0', '0', '0', '0', '0', '0', '0', '0', '0', '0'),
         ('0', '0', '0', '0', '0', '0', '0', '0', '0', '0'),
         ('0', '0', '0', '0', '0', '0', '0', '0', '0', '0'),
@@ -368,7 +406,7 @@ SYMBOLIC = {
         ('-kp1', '0', 'kk1 + kp1', '0', '-kk1', 'kk1*l', '0', '0', '0', '0'),
         ('0', '-kp2', '0', 'kk2 + kp2', '-kk2', 'k*kk2', '0', '0', '0', '0'),
         ('0', '0', '-kk1', '-kk2', 'kk1 + kk2', '-k*kk2 - kk1*l', '0', '0', '0', '0'),
-        ('0', '0', 'kk1*l', 'k*kk2', '-k*kk2 - kk1*l', 'k**2*kk2 + kk1*l**2', '0', '0', '0', '0'),
+        ('0', '0', 'kk1*l', 'k*kk2', '-k*kk2 - kk1*l', 'k**2*kk2 + k_hold + kk1*l**2', '0', '0', '0', '0'),
         ('0', '0', '0', '0', '0', '0', '0', '0', '0', '0'),
         ('0', '0', '0', '0', '0', '0', '0', '0', '0', '0'),
         ('0', '0', '0', '0', '0', '0', '0', '0', '0', '0'),
@@ -394,4 +432,8 @@ def matrices(p: Mapping[str, float]) -> dict[str, np.ndarray]:
         "stroke_ground": stroke_ground_matrix(p),
         "ground_stiffness": ground_stiffness_matrix(p),
         "ground_damping": ground_damping_matrix(p),
+        "hold_input": hold_input_matrix(p),
+        "hold_rate_input": hold_rate_input_matrix(p),
+        "hold_stiffness": hold_stiffness_matrix(p),
+        "hold_damping": hold_damping_matrix(p),
     }

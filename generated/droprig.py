@@ -3,9 +3,9 @@
 GENERATED FILE - DO NOT EDIT.  Regenerate with `mrgear derive <its source file>`.
 Generator:   mrgear derive/codegen.py
 Source:      droprig.toml
-Source hash: f423ef88f6d86ed7318f46c8d5d157ffc5e9eb2c9e4dc3a5596156941a8fb437
+Source hash: 1f5f139f8e0ea727157e0f4557f8a9c7a69d3767cea922b8be227986b6f320fe
 SymPy:       1.14.0
-Module hash: 67a42d3dc99d6d08fa96a5845e897160fcdea9633601721c26564390816d60b8
+Module hash: 6ab11ad57e71a4746ba10ec7847c5251be37b732cefff32b6a03983632310c9a
 """
 
 from collections.abc import Mapping
@@ -13,7 +13,7 @@ from collections.abc import Mapping
 import numpy as np
 
 MODEL_NAME = "droprig"
-SOURCE_SHA256 = "f423ef88f6d86ed7318f46c8d5d157ffc5e9eb2c9e4dc3a5596156941a8fb437"
+SOURCE_SHA256 = "1f5f139f8e0ea727157e0f4557f8a9c7a69d3767cea922b8be227986b6f320fe"
 SYMPY_VERSION = "1.14.0"
 COORDINATES = ('z1', 'z2')
 COORDINATE_LABELS = ('cage', 'wheel')
@@ -30,6 +30,8 @@ FORCE_INPUTS = (None, 'ground')
 FORCE_KINDS = ('oleo', 'tire')
 #: [gravity] of the description: parameter names and coordinates (None: no gravity).
 GRAVITY = {'acceleration': 'g', 'lift_factor': 'L', 'lift_on': 'z1', 'on': ['z1', 'z2']}
+#: [attitude_hold] of the description: the held rotation, its reference and parameter names (None: no hold).
+ATTITUDE_HOLD = None
 #: (name, group, kind, unit) of every parameter, sorted by name.
 PARAMETERS = (
     ('L', 'environment', 'ratio', '-'),
@@ -144,6 +146,30 @@ def ground_damping_matrix(p: Mapping[str, float]) -> np.ndarray:
     return out
 
 
+def hold_input_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """B_h (n x held): held reference attitude -> generalized forces (no columns without [attitude_hold])."""
+    out = np.zeros((2, 0))
+    return out
+
+
+def hold_rate_input_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """B_hd (n x held): held reference rate -> generalized forces."""
+    out = np.zeros((2, 0))
+    return out
+
+
+def hold_stiffness_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """K_hh (held x held): d2V/dr2, the hold spring's reference-reference block (energy balance)."""
+    out = np.zeros((0, 0))
+    return out
+
+
+def hold_damping_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """C_hh (held x held): d2D/dr'2, the hold damper's reference-reference block (energy balance)."""
+    out = np.zeros((0, 0))
+    return out
+
+
 #: M, C, K as SymPy strings (read them with derive.expressions.parse), for symbolic comparisons.
 SYMBOLIC = {
     "mass": (
@@ -178,4 +204,8 @@ def matrices(p: Mapping[str, float]) -> dict[str, np.ndarray]:
         "stroke_ground": stroke_ground_matrix(p),
         "ground_stiffness": ground_stiffness_matrix(p),
         "ground_damping": ground_damping_matrix(p),
+        "hold_input": hold_input_matrix(p),
+        "hold_rate_input": hold_rate_input_matrix(p),
+        "hold_stiffness": hold_stiffness_matrix(p),
+        "hold_damping": hold_damping_matrix(p),
     }

@@ -3,9 +3,9 @@
 GENERATED FILE - DO NOT EDIT.  Regenerate with `mrgear derive <its source file>`.
 Generator:   mrgear derive/codegen.py
 Source:      droprig_mr.toml
-Source hash: 23539e66a54a752fe49137c3a083bc4eae268d7b73ad55ebe9d4e11d1cd9c2bf
+Source hash: c762ad35b9d43bbbade55b5c02c6c2f71831c894c8face8399b83489d01616a4
 SymPy:       1.14.0
-Module hash: 203ffe205f43d96ee8334f998944352d745b0fa804d2b80f04891a1b4da8575d
+Module hash: e2bcf6c68f09db6eb662e323d0ae76379135ccd025a1fbb9a7cddb838a48f369
 """
 
 from collections.abc import Mapping
@@ -13,7 +13,7 @@ from collections.abc import Mapping
 import numpy as np
 
 MODEL_NAME = "droprig_mr"
-SOURCE_SHA256 = "23539e66a54a752fe49137c3a083bc4eae268d7b73ad55ebe9d4e11d1cd9c2bf"
+SOURCE_SHA256 = "c762ad35b9d43bbbade55b5c02c6c2f71831c894c8face8399b83489d01616a4"
 SYMPY_VERSION = "1.14.0"
 COORDINATES = ('z1', 'z2')
 COORDINATE_LABELS = ('cage', 'wheel')
@@ -30,6 +30,8 @@ FORCE_INPUTS = (None, 'ground')
 FORCE_KINDS = ('mr_strut', 'tire')
 #: [gravity] of the description: parameter names and coordinates (None: no gravity).
 GRAVITY = {'acceleration': 'g', 'lift_factor': 'L', 'lift_on': 'z1', 'on': ['z1', 'z2']}
+#: [attitude_hold] of the description: the held rotation, its reference and parameter names (None: no hold).
+ATTITUDE_HOLD = None
 #: (name, group, kind, unit) of every parameter, sorted by name.
 PARAMETERS = (
     ('L', 'environment', 'ratio', '-'),
@@ -144,6 +146,30 @@ def ground_damping_matrix(p: Mapping[str, float]) -> np.ndarray:
     return out
 
 
+def hold_input_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """B_h (n x held): held reference attitude -> generalized forces (no columns without [attitude_hold])."""
+    out = np.zeros((2, 0))
+    return out
+
+
+def hold_rate_input_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """B_hd (n x held): held reference rate -> generalized forces."""
+    out = np.zeros((2, 0))
+    return out
+
+
+def hold_stiffness_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """K_hh (held x held): d2V/dr2, the hold spring's reference-reference block (energy balance)."""
+    out = np.zeros((0, 0))
+    return out
+
+
+def hold_damping_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """C_hh (held x held): d2D/dr'2, the hold damper's reference-reference block (energy balance)."""
+    out = np.zeros((0, 0))
+    return out
+
+
 #: M, C, K as SymPy strings (read them with derive.expressions.parse), for symbolic comparisons.
 SYMBOLIC = {
     "mass": (
@@ -178,4 +204,8 @@ def matrices(p: Mapping[str, float]) -> dict[str, np.ndarray]:
         "stroke_ground": stroke_ground_matrix(p),
         "ground_stiffness": ground_stiffness_matrix(p),
         "ground_damping": ground_damping_matrix(p),
+        "hold_input": hold_input_matrix(p),
+        "hold_rate_input": hold_rate_input_matrix(p),
+        "hold_stiffness": hold_stiffness_matrix(p),
+        "hold_damping": hold_damping_matrix(p),
     }

@@ -3,9 +3,9 @@
 GENERATED FILE - DO NOT EDIT.  Regenerate with `mrgear derive <its source file>`.
 Generator:   mrgear derive/codegen.py
 Source:      quarter_car.toml
-Source hash: 24c5267f352d35b7a5ae92858d4a10be2777106df10662af9e4a56f341174f39
+Source hash: 8b8e9bb190cbcdf40cde47c3e19bd24efc4de46040bc83397b02e97cb6ced5a3
 SymPy:       1.14.0
-Module hash: 5636ca59cccc5f2d6cc101a2d62b83aaab00adc07c6a8b5af597c07d92d62644
+Module hash: d63b03de5882fed9b190ee3f5bdb9063530a4dfb2848d1be1188120ac18c345b
 """
 
 from collections.abc import Mapping
@@ -13,7 +13,7 @@ from collections.abc import Mapping
 import numpy as np
 
 MODEL_NAME = "quarter_car"
-SOURCE_SHA256 = "24c5267f352d35b7a5ae92858d4a10be2777106df10662af9e4a56f341174f39"
+SOURCE_SHA256 = "8b8e9bb190cbcdf40cde47c3e19bd24efc4de46040bc83397b02e97cb6ced5a3"
 SYMPY_VERSION = "1.14.0"
 COORDINATES = ('zs', 'zu')
 COORDINATE_LABELS = ('body', 'wheel')
@@ -30,6 +30,8 @@ FORCE_INPUTS = ('zr',)
 FORCE_KINDS = ('mr_damper',)
 #: [gravity] of the description: parameter names and coordinates (None: no gravity).
 GRAVITY = None
+#: [attitude_hold] of the description: the held rotation, its reference and parameter names (None: no hold).
+ATTITUDE_HOLD = None
 #: (name, group, kind, unit) of every parameter, sorted by name.
 PARAMETERS = (
     ('cs', 'suspension', 'damping', 'N s/m'),
@@ -156,6 +158,30 @@ def ground_damping_matrix(p: Mapping[str, float]) -> np.ndarray:
     return out
 
 
+def hold_input_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """B_h (n x held): held reference attitude -> generalized forces (no columns without [attitude_hold])."""
+    out = np.zeros((2, 0))
+    return out
+
+
+def hold_rate_input_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """B_hd (n x held): held reference rate -> generalized forces."""
+    out = np.zeros((2, 0))
+    return out
+
+
+def hold_stiffness_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """K_hh (held x held): d2V/dr2, the hold spring's reference-reference block (energy balance)."""
+    out = np.zeros((0, 0))
+    return out
+
+
+def hold_damping_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """C_hh (held x held): d2D/dr'2, the hold damper's reference-reference block (energy balance)."""
+    out = np.zeros((0, 0))
+    return out
+
+
 #: M, C, K as SymPy strings (read them with derive.expressions.parse), for symbolic comparisons.
 SYMBOLIC = {
     "mass": (
@@ -190,4 +216,8 @@ def matrices(p: Mapping[str, float]) -> dict[str, np.ndarray]:
         "stroke_ground": stroke_ground_matrix(p),
         "ground_stiffness": ground_stiffness_matrix(p),
         "ground_damping": ground_damping_matrix(p),
+        "hold_input": hold_input_matrix(p),
+        "hold_rate_input": hold_rate_input_matrix(p),
+        "hold_stiffness": hold_stiffness_matrix(p),
+        "hold_damping": hold_damping_matrix(p),
     }

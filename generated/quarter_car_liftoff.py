@@ -3,9 +3,9 @@
 GENERATED FILE - DO NOT EDIT.  Regenerate with `mrgear derive <its source file>`.
 Generator:   mrgear derive/codegen.py
 Source:      quarter_car_liftoff.toml
-Source hash: 70b2be495f4abe4547ba7a24764d5841f3ebd71e2e92cb471f9d7336f8e58d2c
+Source hash: e43cb8b1e1df7e142c9d693b395457bc7c1cbcd19246a2c72e6a7c81f52d01a0
 SymPy:       1.14.0
-Module hash: 87e0a67e871b990f47dfdd1a35059ef38ce4b19ced869c9e60ba3a2781f26982
+Module hash: 47a6090122962b7f5ca467b42f67bd7547ad94ff489d473c0dac1520687a196e
 """
 
 from collections.abc import Mapping
@@ -13,7 +13,7 @@ from collections.abc import Mapping
 import numpy as np
 
 MODEL_NAME = "quarter_car_liftoff"
-SOURCE_SHA256 = "70b2be495f4abe4547ba7a24764d5841f3ebd71e2e92cb471f9d7336f8e58d2c"
+SOURCE_SHA256 = "e43cb8b1e1df7e142c9d693b395457bc7c1cbcd19246a2c72e6a7c81f52d01a0"
 SYMPY_VERSION = "1.14.0"
 COORDINATES = ('zs', 'zu')
 COORDINATE_LABELS = ('body', 'wheel')
@@ -30,6 +30,8 @@ FORCE_INPUTS = ('zr', 'zr')
 FORCE_KINDS = ('mr_damper', 'tire')
 #: [gravity] of the description: parameter names and coordinates (None: no gravity).
 GRAVITY = {'acceleration': 'g', 'lift_factor': None, 'lift_on': None, 'on': ['zs', 'zu']}
+#: [attitude_hold] of the description: the held rotation, its reference and parameter names (None: no hold).
+ATTITUDE_HOLD = None
 #: (name, group, kind, unit) of every parameter, sorted by name.
 PARAMETERS = (
     ('cs', 'suspension', 'damping', 'N s/m'),
@@ -154,6 +156,30 @@ def ground_damping_matrix(p: Mapping[str, float]) -> np.ndarray:
     return out
 
 
+def hold_input_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """B_h (n x held): held reference attitude -> generalized forces (no columns without [attitude_hold])."""
+    out = np.zeros((2, 0))
+    return out
+
+
+def hold_rate_input_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """B_hd (n x held): held reference rate -> generalized forces."""
+    out = np.zeros((2, 0))
+    return out
+
+
+def hold_stiffness_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """K_hh (held x held): d2V/dr2, the hold spring's reference-reference block (energy balance)."""
+    out = np.zeros((0, 0))
+    return out
+
+
+def hold_damping_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """C_hh (held x held): d2D/dr'2, the hold damper's reference-reference block (energy balance)."""
+    out = np.zeros((0, 0))
+    return out
+
+
 #: M, C, K as SymPy strings (read them with derive.expressions.parse), for symbolic comparisons.
 SYMBOLIC = {
     "mass": (
@@ -188,4 +214,8 @@ def matrices(p: Mapping[str, float]) -> dict[str, np.ndarray]:
         "stroke_ground": stroke_ground_matrix(p),
         "ground_stiffness": ground_stiffness_matrix(p),
         "ground_damping": ground_damping_matrix(p),
+        "hold_input": hold_input_matrix(p),
+        "hold_rate_input": hold_rate_input_matrix(p),
+        "hold_stiffness": hold_stiffness_matrix(p),
+        "hold_damping": hold_damping_matrix(p),
     }

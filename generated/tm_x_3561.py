@@ -3,9 +3,9 @@
 GENERATED FILE - DO NOT EDIT.  Regenerate with `mrgear derive <its source file>`.
 Generator:   mrgear derive/codegen.py
 Source:      tm_x_3561.toml
-Source hash: 049b3430cb4ff19573fd6d8e69c9b997548c215e3ced41c5c8af646333ed2112
+Source hash: 768dd0679db2988d9016db21bdf78ce5df0c1f418f250448ef53975bca815fdb
 SymPy:       1.14.0
-Module hash: 18cf590a11a7b8c5cfb8c0eeea6d7cb66d700a75bdf90799afcaaf286800f2d3
+Module hash: 7c0665f89f965fb4cefdff45f1538925c2f4d8353c3fb3213ca87dddaac90912
 """
 
 from collections.abc import Mapping
@@ -13,7 +13,7 @@ from collections.abc import Mapping
 import numpy as np
 
 MODEL_NAME = "tm_x_3561"
-SOURCE_SHA256 = "049b3430cb4ff19573fd6d8e69c9b997548c215e3ced41c5c8af646333ed2112"
+SOURCE_SHA256 = "768dd0679db2988d9016db21bdf78ce5df0c1f418f250448ef53975bca815fdb"
 SYMPY_VERSION = "1.14.0"
 COORDINATES = ('z1', 'z2')
 COORDINATE_LABELS = ('upper mass', 'hub')
@@ -30,6 +30,8 @@ FORCE_INPUTS = (None, 'ground')
 FORCE_KINDS = ('oleo', 'tire')
 #: [gravity] of the description: parameter names and coordinates (None: no gravity).
 GRAVITY = {'acceleration': 'g', 'lift_factor': 'L', 'lift_on': 'z1', 'on': ['z1', 'z2']}
+#: [attitude_hold] of the description: the held rotation, its reference and parameter names (None: no hold).
+ATTITUDE_HOLD = None
 #: (name, group, kind, unit) of every parameter, sorted by name.
 PARAMETERS = (
     ('L', 'environment', 'ratio', '-'),
@@ -144,6 +146,30 @@ def ground_damping_matrix(p: Mapping[str, float]) -> np.ndarray:
     return out
 
 
+def hold_input_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """B_h (n x held): held reference attitude -> generalized forces (no columns without [attitude_hold])."""
+    out = np.zeros((2, 0))
+    return out
+
+
+def hold_rate_input_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """B_hd (n x held): held reference rate -> generalized forces."""
+    out = np.zeros((2, 0))
+    return out
+
+
+def hold_stiffness_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """K_hh (held x held): d2V/dr2, the hold spring's reference-reference block (energy balance)."""
+    out = np.zeros((0, 0))
+    return out
+
+
+def hold_damping_matrix(p: Mapping[str, float]) -> np.ndarray:
+    """C_hh (held x held): d2D/dr'2, the hold damper's reference-reference block (energy balance)."""
+    out = np.zeros((0, 0))
+    return out
+
+
 #: M, C, K as SymPy strings (read them with derive.expressions.parse), for symbolic comparisons.
 SYMBOLIC = {
     "mass": (
@@ -178,4 +204,8 @@ def matrices(p: Mapping[str, float]) -> dict[str, np.ndarray]:
         "stroke_ground": stroke_ground_matrix(p),
         "ground_stiffness": ground_stiffness_matrix(p),
         "ground_damping": ground_damping_matrix(p),
+        "hold_input": hold_input_matrix(p),
+        "hold_rate_input": hold_rate_input_matrix(p),
+        "hold_stiffness": hold_stiffness_matrix(p),
+        "hold_damping": hold_damping_matrix(p),
     }

@@ -817,7 +817,8 @@ class Model:
 
     def touchdown(self, sink: float = 3.05, nose_up: float = 6.0, roll: float = 0.0,
                   controllers: Sequence[str] | None = None, lift: float | None = None, clearance: float = 0.0,
-                  duration: float = 1.0, scenario=None) -> list:
+                  duration: float = 1.0, scenario=None, derotation_time: float | None = None,
+                  derotation_rate: float = 2.0) -> list:
         """An aircraft drop model's landing impact with each touchdown law (``mrgear touchdown``).
 
         Parameters
@@ -839,6 +840,11 @@ class Model:
         scenario : str, Path or Scenario, optional
             Its runway lies under the tires: the touchdown followed by the roll-out
             (see :meth:`scenario`; default: a flat, still ground).
+        derotation_time : float, optional
+            With an attitude hold (``[attitude_hold]``): when the pilot starts to lower the
+            nose from the touchdown attitude to level, s (default: the attitude is held).
+        derotation_rate : float
+            How fast the held attitude then moves, degrees per s (deg / s), > 0.
 
         Returns
         -------
@@ -861,9 +867,15 @@ class Model:
         lift = None if lift is None else checks.nonnegative(lift, "lift")
         clearance = checks.nonnegative(clearance, "clearance")
         duration = checks.positive(duration, "duration")
+        derotation_time = None if derotation_time is None else checks.nonnegative(derotation_time, "derotation_time")
+        derotation_rate = checks.positive(derotation_rate, "derotation_rate")
         setup = D.setup(self.params, lift)
+        if derotation_time is not None and setup.model.hold_on is None:
+            raise MrgearError(f"derotation_time: model '{setup.name}' has no attitude hold ([attitude_hold] in its "
+                              "description), so nothing lowers the nose")
         case = D.DropCase(sink, pitch=D.nose_up_pitch(setup, nose_up), roll=D.roll_angle(setup, roll),
-                          clearance=clearance)
+                          clearance=clearance, derotation_time=derotation_time,
+                          derotation_rate=float(np.radians(derotation_rate)))
         rollout = None if scenario is None else self.scenario(scenario)
         runway = None if rollout is None else rollout.runway
         from mrgear.analysis.droptest import rollout_speed
@@ -1244,7 +1256,8 @@ class Model:
 
     def touchdown_report(self, out: str | Path, sink: float = 3.05, nose_up: float = 6.0, roll: float = 0.0,
                          controllers: Sequence[str] | None = None, lift: float | None = None, duration: float = 1.0,
-                         clearance: float = 0.0, tune: dict | None = None, scenario=None) -> list[dict]:
+                         clearance: float = 0.0, tune: dict | None = None, scenario=None,
+                         derotation_time: float | None = None, derotation_rate: float = 2.0) -> list[dict]:
         """A landing impact with each law, written to ``out/`` (``mrgear touchdown``).
 
         Parameters
@@ -1269,6 +1282,10 @@ class Model:
             ``{"particles", "iterations", "seed"}``: first tune the force-tracking law on this touchdown.
         scenario : str, Path or Scenario, optional
             Its runway lies under the tires: the touchdown followed by the roll-out (default: flat ground).
+        derotation_time : float, optional
+            With an attitude hold: when the nose starts to come down, s (default: held).
+        derotation_rate : float
+            How fast the held attitude then moves to level, degrees per s (deg / s), > 0.
 
         Returns
         -------
@@ -1296,7 +1313,7 @@ class Model:
             tuned, gains = droptest.tune_touchdown(self.params, sink, nose_up, roll, tune, lift, clearance, duration)
             model = Model(self.params, self.numeric, gains, self.description)
         results = model.touchdown(sink, nose_up, roll, controllers, lift=lift, clearance=clearance, duration=duration,
-                                  scenario=scenario)
+                                  scenario=scenario, derotation_time=derotation_time, derotation_rate=derotation_rate)
         return droptest.write_touchdown(Path(out), self.params, results, sink, nose_up, roll, tuned=tuned, tune=tune,
                                         scenario=None if scenario is None else self.scenario(scenario))
 

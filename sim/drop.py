@@ -28,6 +28,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from .attitude import DEFAULT_DEROTATION_RATE, AttitudeSchedule
 from .controllers import Controller, ControllerError, FuzzyController, build, controlled_forces
 from .controllers.base import needs_mr
 from .controllers.fuzzy import size_from
@@ -73,6 +74,9 @@ class DropCase:
         (the model's own sign convention; :func:`nose_up_pitch` finds the sign of "nose up")
     lift : lift factor (lift = lift x weight), or None for the parameter file's value
     clearance : height of the lowest tire above the ground at t = 0, m
+    derotation_time : with an attitude hold (``[attitude_hold]``), when the held attitude
+        starts to move from the touchdown attitude to level, s (None: held the whole run)
+    derotation_rate : how fast the held attitude then moves, rad/s
     """
 
     sink: float
@@ -80,6 +84,16 @@ class DropCase:
     roll: float = 0.0
     lift: float | None = None
     clearance: float = 0.0
+    derotation_time: float | None = None
+    derotation_rate: float = DEFAULT_DEROTATION_RATE
+
+    def held(self, drop: "DropSetup", x0: np.ndarray) -> list[AttitudeSchedule]:
+        """The schedule of the model's held reference attitude (none without an attitude hold): the attitude
+        at touchdown (``x0``), held until the derotation time, then lowered to level."""
+        if drop.model.hold_on is None:
+            return []
+        start = float(x0[drop.model.index(drop.model.hold_on)])
+        return [AttitudeSchedule(start, self.derotation_time, self.derotation_rate)]
 
     @property
     def label(self) -> str:
@@ -269,8 +283,12 @@ class DropResult(SignalTable):
         return -row[0], row[4], -row[2]
 
     def strut(self) -> int:
-        """The strut that used the largest fraction of its stroke (the one a rig summary reports)."""
+        """The strut that used the largest fraction of its stroke (the one a rig summary reports); on a model
+        without struts, the tire compressed the most."""
         struts = self.drop.struts
+        if not struts:
+            tires = self.drop.tires
+            return tires[int(np.argmax([self.deepest(i)[0] for i in tires]))]
         used = [self.deepest(i)[0] / self.drop.rows[i, C_MAX] for i in struts]
         return struts[int(np.argmax(used))]
 
@@ -297,7 +315,7 @@ class DropResult(SignalTable):
         peak_at = int(np.argmax(compression))
         kinetic0 = self["energy_kinetic"][0]
         impact = kinetic0 + float(self["work_external"][peak_at])
-        clearance = np.max([-self[f"compression_{drop.forces[k]}"][peak_at:] for k in drop.tires], axis=0)
+        airborne = self.tires_off_ground()
         return {
             "controller": self.law,
             "sink_m_s": self.case.sink,
@@ -310,13 +328,41 @@ class DropResult(SignalTable):
             "strut_work_J": float(work),
             "impact_energy_J": impact,
             "energy_balance_rel_err": float(np.max(np.abs(self.energy_balance())) / impact) if impact > 0 else None,
-            "bottomed": bool(c_max > drop.rows[i, C_MAX]),
-            "rebound_m": float(max(0.0, np.max(clearance))),
+            "bottomed": bool(i in drop.struts and c_max > drop.rows[i, C_MAX]),
+            "rebound_velocity_m_s": self.rebound_velocity(peak_at),
+            "airborne_max_s": max(v["airborne_s"] for v in airborne.values()),
+            "lift_offs": sum(v["lift_offs"] for v in airborne.values()),
+            "hold_moment_max_Nm": self.hold_moment_max(),
         }
+
+    def rebound_velocity(self, after: int = 0) -> float:
+        """m/s: the highest upward speed of the centre of mass of the weight-carrying coordinates after record
+        ``after`` (the deepest compression); 0 when it only moves down."""
+        drop = self.drop
+        mass = np.diag(drop.M)
+        on = [drop.model.index(c) for c in drop.gravity_on]
+        com = sum(mass[j] * self[f"{drop.coordinates[j]}_vel"] for j in on) / sum(mass[j] for j in on)
+        return float(max(0.0, np.max(com[after:])))
+
+    def hold_moment(self) -> np.ndarray | None:
+        """N m over time: the attitude hold's moment ``k (r - q) + c (r' - q')`` on its rotation (None: no hold)."""
+        m = self.drop.model
+        if m.hold_on is None:
+            return None
+        j = m.index(m.hold_on)
+        schedule = self.case.held(self.drop, np.array([self[c][0] for c in m.coordinates]))[0]
+        r, rate = schedule.values(self.t)
+        return m.B_h[j, 0] * (r - self[m.hold_on]) + m.B_hd[j, 0] * (rate - self[f"{m.hold_on}_vel"])
+
+    def hold_moment_max(self) -> float | None:
+        """N m: the largest magnitude of the attitude hold's moment (None: no hold)."""
+        moment = self.hold_moment()
+        return None if moment is None else float(np.max(np.abs(moment)))
 
 
 SUMMARY_COLUMNS = ("controller", "sink_m_s", "s_max_m", "strut_force_max_N", "tire_force_max_N", "load_factor",
-                   "efficiency", "strut_work_J", "impact_energy_J", "energy_balance_rel_err", "bottomed", "rebound_m")
+                   "efficiency", "strut_work_J", "impact_energy_J", "energy_balance_rel_err", "bottomed",
+                   "rebound_velocity_m_s", "airborne_max_s", "lift_offs", "hold_moment_max_Nm")
 
 
 def run_drops(drop: DropSetup, cases: list[DropCase], laws: list[Controller], duration: float = 1.0,
@@ -364,10 +410,18 @@ def run_drops(drop: DropSetup, cases: list[DropCase], laws: list[Controller], du
     st = drop.structure
     setups = {c.lift: (drop if c.lift is None else setup(drop.params, c.lift)) for c in cases}
     plants = {lift: core.plant_values(st, this.params) for lift, this in setups.items()}
-    inputs = {lift: inputs_for(runway, st.ng, this.model.lift_factor, dt, n_steps, lift_speed=lift_speed)
-              for lift, this in setups.items()}
     pairs = [(k, m) for k in range(len(cases)) for m in range(len(laws))]
-    x0 = np.array([initial_state(setups[cases[k].lift], cases[k]) for k, _ in pairs])
+    starts = [initial_state(setups[c.lift], c) for c in cases]
+    x0 = np.array([starts[k] for k, _ in pairs])
+    # one sampling of the channels per distinct (lift, held attitude) pair of cases
+    channels = {}
+    for k, c in enumerate(cases):
+        held = c.held(setups[c.lift], starts[k])
+        key = (c.lift, tuple(held))
+        if key not in channels:
+            channels[key] = inputs_for(runway, st.ng, setups[c.lift].model.lift_factor, dt, n_steps,
+                                       lift_speed=lift_speed, held=held)
+    inputs = {k: channels[(c.lift, tuple(c.held(setups[c.lift], starts[k])))] for k, c in enumerate(cases)}
     rates = {law.steps_per_sample(dt) for law in laws}
     if len(rates) != 1:
         raise DropError(f"the laws of one batch of drops must share a sample rate ({sorted(rates)} steps per sample)")
@@ -376,7 +430,7 @@ def run_drops(drop: DropSetup, cases: list[DropCase], laws: list[Controller], du
     kernel_laws = [core.Law(sized[k][m].kernel_kind(), np.ascontiguousarray(sized[k][m].kernel_params(st.nm), float),
                             np.ascontiguousarray(sized[k][m].kernel_table(), float), float(sized[k][m].v_limit))
                    for k, m in pairs]
-    outputs = core.run_batch(st, [plants[cases[k].lift] for k, _ in pairs], [inputs[cases[k].lift] for k, _ in pairs],
+    outputs = core.run_batch(st, [plants[cases[k].lift] for k, _ in pairs], [inputs[k] for k, _ in pairs],
                              steps, kernel_laws, x0, energy=True, record=True, z_exponential=z_exponential)
     t = np.arange(n_steps // rec_every + 1) * rec_every * dt
     results = []
@@ -412,7 +466,7 @@ def _sized_laws(drop, cases, laws, steps, plants, inputs, x0, z_exponential) -> 
         return sized
     passive = core.Law(0, np.zeros(st.nm), np.zeros((2, 2)), VOLTAGE_MAX)
     starts = np.array([x0[k * len(laws)] for k in range(len(cases))])
-    runs = core.run_batch(st, [plants[c.lift] for c in cases], [inputs[c.lift] for c in cases], steps, [passive],
+    runs = core.run_batch(st, [plants[c.lift] for c in cases], [inputs[k] for k in range(len(cases))], steps, [passive],
                           starts, energy=True, record=True, z_exponential=z_exponential)
     names = [n for n, _ in record_names(drop.model, energy=True)]
     mr = [drop.forces[e] for e in st.mr]

@@ -682,7 +682,9 @@ def tire_law(s, sd, row):
     """A tire that can leave the ground: P = max(0, P_el(d) (1 - psi w(d')) + c_t d') while d = -s > 0."""
     c = -s
     cd = -sd
-    if c <= 0.0:
+    # off the ground, or just touching and leaving it; just touching and moving in is in contact (the right
+    # limit: a run that starts at the moment of touchdown feels the tire's damping from its first step)
+    if c < 0.0 or (c == 0.0 and cd <= 0.0):
         return 0.0, 0.0, 0.0
     law = row[T_LAW]
     if law == TIRE_TABLE:

@@ -98,7 +98,8 @@ class Roles:
 class NumericModel:
     """The numeric matrices of a model for one parameter set.
 
-    ``M qdd + C qd + K q = B_F F + B_g xg + B_gd xg' + Q0``; outputs
+    ``M qdd + C qd + K q = B_F F + B_g xg + B_gd xg' + B_h r + B_hd r' + Q0`` (``r``: the
+    reference attitude of an attitude hold, no columns without one); outputs
     ``points = P q``, ``strokes = S q + S_g xg``, force element top points ``A q``.
     ``Q0`` (gravity and lift) and ``S_g`` (a tire's ground) are zero in ride models.
     The energies are ``T = qd^T M qd / 2``, ``V = q^T K q / 2 - q^T B_g xg + xg^T K_gg xg / 2``
@@ -139,6 +140,16 @@ class NumericModel:
     lift_factor: float     # L of the parameter values (0 without lift)
     gravity_on: tuple[str, ...] = ()  # the coordinates that carry weight ([gravity] on; none without gravity)
     gravity_g: float = 0.0            # m/s^2 (0 without gravity)
+    hold_on: str | None = None        # the rotation an attitude hold acts on ([attitude_hold]; None: no hold)
+    B_h: np.ndarray | None = None     # (n x held) held reference attitude -> generalized forces (held = 0 or 1)
+    B_hd: np.ndarray | None = None    # (n x held) its rate -> generalized forces
+    K_hh: np.ndarray | None = None    # (held x held) the hold spring's reference block (energy only)
+    C_hh: np.ndarray | None = None    # (held x held) the hold damper's reference block (energy only)
+
+    @property
+    def held(self) -> int:
+        """How many held references the model has (1 with an attitude hold, else 0)."""
+        return 0 if self.hold_on is None else 1
 
     @property
     def n(self) -> int:
@@ -211,4 +222,6 @@ def numeric_model(name: str, values: dict[str, float]) -> NumericModel:
         Q_gravity=q_gravity, Q_lift=q_lift, lift_factor=factor,
         gravity_on=tuple(mod.GRAVITY["on"]) if mod.GRAVITY else (),
         gravity_g=float(values[mod.GRAVITY["acceleration"]]) if mod.GRAVITY else 0.0,
+        hold_on=mod.ATTITUDE_HOLD["on"] if mod.ATTITUDE_HOLD else None,
+        B_h=m["hold_input"], B_hd=m["hold_rate_input"], K_hh=m["hold_stiffness"], C_hh=m["hold_damping"],
     )

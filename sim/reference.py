@@ -38,8 +38,9 @@ class ReferenceRun:
 class _Plant:
     """The model's right-hand side and outputs in numpy (states: q, qd, then y, z, u of each MR element)."""
 
-    def __init__(self, params: ModelParameters, runway, voltages, lift: float | None):
+    def __init__(self, params: ModelParameters, runway, voltages, lift: float | None, held=()):
         self.params = params
+        self.held = tuple(held)  # sim.attitude.AttitudeSchedule of each held reference (an attitude hold's)
         self.model = m = params.numeric()
         self.n = m.n
         self.mr = [i for i, k in enumerate(m.force_kinds) if k in MR_KINDS]
@@ -56,6 +57,11 @@ class _Plant:
             z = np.zeros(len(self.model.inputs))
             return z, z
         return self.runway.displacement(t)[0], self.runway.velocity(t)[0]
+
+    def reference(self, t) -> tuple[np.ndarray, np.ndarray]:
+        """The held reference attitudes (rad) and their rates (rad/s) at t."""
+        values = [schedule.values(np.array([t])) for schedule in self.held]
+        return np.array([v[0] for v, _ in values]), np.array([r[0] for _, r in values])
 
     def forces(self, t, x):
         n, m = self.n, self.model
@@ -86,6 +92,9 @@ class _Plant:
         q, qd = x[:n], x[n:2 * n]
         _, _, F, yd, zd, xg, xgd = self.forces(t, x)
         qdd = self.Minv @ (-m.K @ q - m.C @ qd + m.B_F @ F + m.B_g @ xg + m.B_gd @ xgd + self.Q)
+        if self.held:
+            r, rd = self.reference(t)
+            qdd += self.Minv @ (m.B_h @ r + m.B_hd @ rd)
         ud = -self.eta * (x[2 * n + 2 * self.nm:] - self.voltages)
         return np.concatenate([qd, qdd, yd, zd, ud])
 
@@ -134,17 +143,25 @@ class _Plant:
 
 def integrate(params: ModelParameters, x0: np.ndarray, duration: float, runway=None, voltages=0.0,
               lift: float | None = None, t_eval: np.ndarray | None = None, rtol: float = 1e-10, atol: float = 1e-12,
-              method: str = "Radau", max_events: int = 10000) -> ReferenceRun:
+              method: str = "Radau", max_events: int = 10000, held=()) -> ReferenceRun:
     """Integrate ``params``' model from ``x0`` (q, qd, y, z, u) for ``duration`` s at constant ``voltages``.
 
     ``runway``: a sim.road runway (None: flat, still ground); ``lift``: the lift factor
-    (None: the parameter file's).  Output at ``t_eval`` (default: the solver's steps).
+    (None: the parameter file's); ``held``: the sim.attitude.AttitudeSchedule of each held
+    reference (a model with an attitude hold; default: held level).  Output at ``t_eval``
+    (default: the solver's steps).
     """
-    plant = _Plant(params, runway, voltages, lift)
+    from .attitude import AttitudeSchedule
+
+    model = params.numeric()
+    held = tuple(held) or (AttitudeSchedule(0.0),) * model.held
+    plant = _Plant(params, runway, voltages, lift, held)
     events = plant.switches()
-    # restart at every jump of the ground and at every smooth join too (a short bump is never stepped over)
+    # restart at every jump of the ground and at every smooth join too (a short bump is never stepped over),
+    # and where a held attitude starts or stops moving
     joins = getattr(runway, "feature_times", list)
     breaks = [] if runway is None else [b for b in {*runway.breakpoints(), *joins()} if 0 < b < duration]
+    breaks = sorted(set(breaks) | {b for h in held for b in h.breakpoints() if 0 < b < duration})
     edges = [0.0] + sorted(breaks) + [duration]
     x = np.asarray(x0, float).copy()
     times, states, switched = [], [], []
@@ -235,8 +252,10 @@ def reference_drop(drop, case, voltage: float = 0.0, duration: float = 1.0, t_ev
     """A drop on the reference solver at a constant ``voltage`` (V); returns ``(t, q, qd)``."""
     from .drop import initial_state
 
-    x0 = initial_state(drop, case)[:drop.structure.state_size(False)]
+    start = initial_state(drop, case)
+    x0 = start[:drop.structure.state_size(False)]
     lift = drop.model.lift_factor if case.lift is None else case.lift
-    run = integrate(drop.params, x0, duration, runway, voltage, lift, t_eval=t_eval, rtol=rtol, atol=atol)
+    run = integrate(drop.params, x0, duration, runway, voltage, lift, t_eval=t_eval, rtol=rtol, atol=atol,
+                    held=case.held(drop, start))
     n = drop.n
     return run.t, run.x[:, :n], run.x[:, n:2 * n]

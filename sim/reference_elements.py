@@ -68,14 +68,16 @@ def tire_energy(p: TireParams, d):
 
 
 def tire(p: TireParams, s, sd):
-    """P = max(0, P_el(d) (1 - psi w(d')) + c d') while the penetration d = -s > 0, else 0; F = -P.
+    """P = max(0, P_el(d) (1 - psi w(d')) + c d') while the penetration d = -s > 0 (or d = 0 with d' > 0), else 0;
+    F = -P.
 
     w = tanh^2(d' / v_h) while unloading (d' < 0), 0 while loading (sim.force_elements).
     """
     d, dd = -np.asarray(s, float), -np.asarray(sd, float)
     elastic, _ = tire_elastic(p, np.maximum(d, 0.0))
     unloading = np.where(dd < 0, np.tanh(dd / p.hysteresis_velocity) ** 2, 0.0)
-    push = np.where(d > 0, np.maximum(0.0, elastic * (1.0 - p.loss_factor * unloading) + p.damping * dd), 0.0)
+    touching = (d > 0) | ((d == 0) & (dd > 0))  # at d = 0 moving in: the right limit, as sim.force_elements
+    push = np.where(touching, np.maximum(0.0, elastic * (1.0 - p.loss_factor * unloading) + p.damping * dd), 0.0)
     return -push
 
 

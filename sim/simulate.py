@@ -19,6 +19,7 @@ from typing import Sequence
 
 import numpy as np
 
+from .attitude import AttitudeSchedule
 from .controllers import Controller, FuzzyController, Passive, param_length
 from .controllers.fuzzy import size_from
 from .core import kernel as core
@@ -112,9 +113,11 @@ def controller_parameters(controller: Controller, structure, runs: int = 1,
 
 
 @lru_cache(maxsize=64)
-def _inputs(runway, inputs: int, lift: float, dt: float, n_steps: int, split: bool) -> core.Inputs:
-    """A runway's kernel inputs, cached: a sweep over laws or parameters on one runway samples it once."""
-    sampled = inputs_for(runway, inputs, lift, dt, n_steps, split)
+def _inputs(runway, inputs: int, lift: float, dt: float, n_steps: int, split: bool, held: int = 0) -> core.Inputs:
+    """A runway's kernel inputs, cached: a sweep over laws or parameters on one runway samples it once.
+
+    A ride run holds every held reference attitude (an attitude hold's) level."""
+    sampled = inputs_for(runway, inputs, lift, dt, n_steps, split, held=[AttitudeSchedule(0.0)] * held)
     for array in (sampled.grid, sampled.rate):
         array.setflags(write=False)
     return sampled
@@ -159,7 +162,8 @@ def _run(param_sets: Sequence[ModelParameters], scenarios: Sequence[Scenario], r
         x0, top_ref = initial_state(p, structure, energy)
         plants.append(core.plant_values(structure, p, top_ref))
         starts.append(x0)
-    inputs = [_inputs(s.runway, structure.ng, model.lift_factor, dt, n_steps, split_breakpoints) for s in scenarios]
+    inputs = [_inputs(s.runway, structure.ng, model.lift_factor, dt, n_steps, split_breakpoints, structure.nh)
+              for s in scenarios]
     steps = core.Steps(dt, n_steps, rec_every, controller.steps_per_sample(dt))
     table = np.ascontiguousarray(controller.kernel_table(), dtype=float)
     laws = [core.Law(controller.kernel_kind(), cparams[b], table, float(controller.v_limit)) for b in range(runs)]

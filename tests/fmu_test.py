@@ -289,6 +289,8 @@ def test_sink_starts_a_drop_fmu_at_droptest_s_initial_state(tmp_path):
     assert min(v for c, v in starts.items() if c.endswith("_vel")) == -3.05  # moving down at the sink speed
     theta = [c for c, r in zip(setup.coordinates, setup.roles) if r == "pitch"][0]
     assert abs(starts[theta]) == pytest.approx(np.radians(6.0))
+    # the attitude hold holds the touchdown attitude, as `mrgear touchdown` does
+    assert setup.model.hold_on == theta and starts[f"{theta}_held"] == starts[theta]
 
 
 def test_attitude_without_sink_is_refused(tmp_path):

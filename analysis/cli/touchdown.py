@@ -47,7 +47,8 @@ def cmd_touchdown(args) -> None:
     nose_up = args.nose_up if args.nose_up is not None else (6.0 if "pitch" in numeric.coordinate_roles else 0.0)
     rows = model.touchdown_report(args.out, args.sink, nose_up, args.roll, _drop_laws(args, numeric), lift=args.lift,
                                   duration=duration, clearance=args.clearance, tune=_tune_budget(args),
-                                  scenario=scenario)
+                                  scenario=scenario, derotation_time=args.derotate_at,
+                                  derotation_rate=args.derotation_rate)
     for row in rows:
         print(f"{row['controller']:>16s}: load factor {row['load_factor']:.2f}, energy balance "
               f"{_or_blank(row['energy_balance_rel_err'], '.1e')}")
@@ -124,6 +125,11 @@ def register(sub) -> None:
                         "coordinate, else 0)")
     p.add_argument("--roll", type=finite_float, default=0.0,
                    help="roll coordinate at touchdown, degrees, the model's sign convention (default: %(default)s)")
+    p.add_argument("--derotate-at", type=nonnegative_float, default=None, metavar="SECONDS",
+                   help="with an attitude hold ([attitude_hold] in the description): when the pilot starts to lower "
+                        "the nose from the touchdown attitude to level, s (default: the attitude is held)")
+    p.add_argument("--derotation-rate", type=positive_float, default=2.0, metavar="DEG_PER_S",
+                   help="how fast the held attitude then moves to level, deg/s (default: %(default)s)")
     p.add_argument("--lift", type=nonnegative_float, nargs="?", const=1.0, default=None, metavar="LIFT", help=LIFT_HELP)
     p.add_argument("--controllers", type=name_list, default=None, help=f"comma-separated laws: {LAWS_HELP}")
     p.add_argument("--clearance", type=nonnegative_float, default=0.0, metavar="M", help=CLEARANCE_HELP)

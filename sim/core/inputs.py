@@ -1,7 +1,8 @@
-"""The prescribed channels of a run on the kernel's half-step grid: runway inputs and lift.
+"""The prescribed channels of a run on the kernel's half-step grid: runway inputs, lift, held attitude.
 
 Channel c of a run is a function of time with a rate: the runway displacement of
-input c (its rate is the runway velocity) for ``c < ng``, then the lift factor.
+input c (its rate is the runway velocity) for ``c < ng``, then the lift factor, then
+the reference attitude of an attitude hold (:mod:`sim.attitude`) where the model has one.
 They are sampled at every Runge-Kutta stage time ``t = j dt/2``.
 
 **Breakpoints.**  Where a channel or its rate jumps (a sine that starts at an
@@ -38,15 +39,18 @@ class Channels(Protocol):
 
 @dataclass(frozen=True)
 class RunwayAndLift:
-    """A runway's inputs (sim.road: displacement and velocity per input) and a lift factor schedule.
+    """A runway's inputs (sim.road: displacement and velocity per input), a lift factor schedule and the
+    held reference attitudes.
 
-    ``lift(t)`` returns the lift factor and its rate; ``lift_breaks`` where either jumps.
+    ``lift(t)`` returns the lift factor and its rate; ``lift_breaks`` where either jumps;
+    ``held``: one sim.attitude.AttitudeSchedule per held reference of the model.
     """
 
     runway: object                 # sim.road.Runway or SpatialRunway (None: a flat, still ground)
     inputs: int                    # ng
     lift: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
     lift_breaks: tuple[float, ...] = ()
+    held: tuple = ()
 
     def values(self, t: np.ndarray, side: int) -> tuple[np.ndarray, np.ndarray]:
         t = np.atleast_1d(np.asarray(t, float))
@@ -57,11 +61,14 @@ class RunwayAndLift:
             xg = self.runway.displacement(t, side) if side < 0 else self.runway.displacement(t)
             xgd = self.runway.velocity(t, side) if side < 0 else self.runway.velocity(t)
         lift, lift_rate = self.lift(t)
-        return np.column_stack([xg, lift]), np.column_stack([xgd, lift_rate])
+        held = [schedule.values(t, side) for schedule in self.held]
+        return (np.column_stack([xg, lift] + [r for r, _ in held]),
+                np.column_stack([xgd, lift_rate] + [rate for _, rate in held]))
 
     def breakpoints(self) -> list[float]:
         runway = [] if self.runway is None else list(self.runway.breakpoints())
-        return sorted(set(runway) | set(self.lift_breaks))
+        held = [b for schedule in self.held for b in schedule.breakpoints()]
+        return sorted(set(runway) | set(self.lift_breaks) | set(held))
 
 
 def constant_lift(factor: float) -> Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]:
@@ -129,8 +136,9 @@ def sample(channels: Channels, dt: float, n_steps: int, split_breakpoints: bool 
 
 def inputs_for(runway, inputs: int, lift: float, dt: float, n_steps: int,
                split_breakpoints: bool = True, schedule: Sequence | None = None,
-               lift_speed: tuple[float, float] | None = None) -> Inputs:
+               lift_speed: tuple[float, float] | None = None, held: Sequence = ()) -> Inputs:
     """Shorthand: a runway (or None) and a lift factor, sampled for the kernel; constant, or with ``lift_speed``
-    = (speed at t = 0 in m/s, acceleration in m/s^2) following the square of the speed from ``lift`` at t = 0."""
+    = (speed at t = 0 in m/s, acceleration in m/s^2) following the square of the speed from ``lift`` at t = 0;
+    ``held``: the attitude schedule of each held reference (sim.attitude)."""
     schedule_of_lift = constant_lift(lift) if lift_speed is None else lift_following_speed(lift, *lift_speed)
-    return sample(RunwayAndLift(runway, inputs, schedule_of_lift), dt, n_steps, split_breakpoints)
+    return sample(RunwayAndLift(runway, inputs, schedule_of_lift, held=tuple(held)), dt, n_steps, split_breakpoints)

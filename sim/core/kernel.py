@@ -46,7 +46,7 @@ from .writer import ENERGY_MATRICES, constants, kernel_source, plant_layout
 class Plant(NamedTuple):
     """Parameter values of one run: one array, its blocks laid out by sim.core.writer.plant_layout.
 
-    The blocks: the non-zeros of ``G = M^-1 [-K, -C, B_F, B_g, B_gd, Q_gravity, Q_lift]``,
+    The blocks: the non-zeros of ``G = M^-1 [-K, -C, B_F, B_g, B_gd, Q_gravity, Q_lift, B_h, B_hd]``,
     of ``S``, ``S_g`` and ``A_top``; each element's row (sim.force_elements); each MR
     element's Bouc-Wen table; the non-zeros of the energy matrices; each MR element's
     top-point reference (m), the displacement its law measures from.  (One array because a
@@ -57,7 +57,7 @@ class Plant(NamedTuple):
 
 
 class Inputs(NamedTuple):
-    """Prescribed channels (runway inputs, then the lift factor) of one run.
+    """Prescribed channels (runway inputs, the lift factor, then any held reference attitude) of one run.
 
     ``grid``/``rate``: values and rates at t = j dt/2 (right-side values at a
     discontinuity).  A step listed in ``bp_step`` is integrated over its intervals
@@ -178,13 +178,14 @@ def plant_values(st: Structure, params, top_ref: np.ndarray | None = None) -> Pl
     """The :class:`Plant` of one parameter set (``params``: sim.parameters.ModelParameters)."""
     m = params.numeric()
     Minv = np.linalg.inv(m.M)
-    wide = np.hstack([-m.K, -m.C, m.B_F, m.B_g, m.B_gd, m.Q_gravity[:, None], m.Q_lift[:, None]])
+    wide = np.hstack([-m.K, -m.C, m.B_F, m.B_g, m.B_gd, m.Q_gravity[:, None], m.Q_lift[:, None], m.B_h, m.B_hd])
     G = Minv @ wide
     if not st.G.covers(G):
         raise MrgearError(f"model '{st.model}': the parameter values give the equations a non-zero where its "
                           "structure has none (a description whose generated module is out of date?)")
     full = {"M": m.M, "K": m.K, "C": m.C, "Bg": m.B_g, "Bgd": m.B_gd, "Kgg": m.K_gg, "Cgg": m.C_gg,
-            "Qg": m.Q_gravity[:, None], "Ql": m.Q_lift[:, None]}
+            "Qg": m.Q_gravity[:, None], "Ql": m.Q_lift[:, None], "Bh": m.B_h, "Bhd": m.B_hd, "Khh": m.K_hh,
+            "Chh": m.C_hh}
     bw = np.array([params.damper_of(st.forces[e]).as_array() for e in st.mr]).reshape(st.nm, DAMPER_LENGTH)
     blocks = [st.G.values(G), st.S.values(m.S), st.Sg.values(m.S_g), st.A.values(m.A_top),
               params.element_rows().ravel(), bw.ravel()]

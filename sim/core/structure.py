@@ -76,7 +76,7 @@ class Structure:
     forces: tuple[str, ...]
     inputs: tuple[str, ...]
     kinds: tuple[str, ...]
-    G: Pattern                  # n x (2n + nf + 2ng + 2): qdd = G [q, qd, F, xg, xg', 1, lift]
+    G: Pattern                  # n x (2n + nf + 2ng + 2 + 2nh): qdd = G [q, qd, F, xg, xg', 1, lift, r, r']
     S: Pattern                  # nf x n: strokes s = S q + Sg xg
     Sg: Pattern                 # nf x ng
     A: Pattern                  # nf x n: top points
@@ -89,6 +89,11 @@ class Structure:
     Cgg: Pattern
     Qg: Pattern                 # n x 1: gravity
     Ql: Pattern                 # n x 1: lift per unit lift factor
+    held: tuple[str, ...]       # the held reference attitudes (an attitude hold's; none without one)
+    Bh: Pattern                 # n x nh: held reference -> generalized forces
+    Bhd: Pattern                # n x nh: its rate
+    Khh: Pattern                # nh x nh (the energies)
+    Chh: Pattern
 
     @property
     def n(self) -> int:
@@ -97,6 +102,10 @@ class Structure:
     @property
     def nf(self) -> int:
         return len(self.forces)
+
+    @property
+    def nh(self) -> int:
+        return len(self.held)
 
     @property
     def ng(self) -> int:
@@ -140,15 +149,27 @@ class Structure:
     def col_lift(self) -> int:
         return self.col_gravity + 1
 
+    @property
+    def col_held(self) -> int:
+        return self.col_lift + 1
+
+    @property
+    def col_held_rate(self) -> int:
+        return self.col_held + self.nh
+
     # --- prescribed input channels
     @property
     def channels(self) -> int:
-        """Runway inputs, then the lift factor."""
-        return self.ng + 1
+        """Runway inputs, then the lift factor, then the held reference attitudes."""
+        return self.ng + 1 + self.nh
 
     @property
     def channel_lift(self) -> int:
         return self.ng
+
+    @property
+    def channel_held(self) -> int:
+        return self.ng + 1
 
     # --- the state
     def state_size(self, energy: bool) -> int:
@@ -189,7 +210,8 @@ def _structure(name: str, module_sha256: str) -> Structure:
         q_lift = np.zeros_like(q_grav)
     Minv = np.linalg.inv(m["mass"])
     wide = np.hstack([-m["stiffness"], -m["damping"], m["force_input"], m["ground_displacement_input"],
-                      m["ground_velocity_input"], q_grav[:, None], q_lift[:, None]])
+                      m["ground_velocity_input"], q_grav[:, None], q_lift[:, None], m["hold_input"],
+                      m["hold_rate_input"]])
     G = Minv @ wide
     # M^-1 of a block-diagonal M has the pattern of its blocks: take the union of the direct
     # product pattern (what G is for a diagonal M) and any non-zero found numerically.
@@ -204,6 +226,9 @@ def _structure(name: str, module_sha256: str) -> Structure:
         Bgd=Pattern.of(m["ground_velocity_input"] != 0), Kgg=Pattern.of(m["ground_stiffness"] != 0),
         Cgg=Pattern.of(m["ground_damping"] != 0), Qg=Pattern.of(q_grav[:, None] != 0),
         Ql=Pattern.of(q_lift[:, None] != 0),
+        held=(mod.ATTITUDE_HOLD["reference"],) if mod.ATTITUDE_HOLD else (),
+        Bh=Pattern.of(m["hold_input"] != 0), Bhd=Pattern.of(m["hold_rate_input"] != 0),
+        Khh=Pattern.of(m["hold_stiffness"] != 0), Chh=Pattern.of(m["hold_damping"] != 0),
     )
 
 

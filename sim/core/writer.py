@@ -82,7 +82,11 @@ class _Names:
             return f"gv{c - st.col_ground_rate}"
         if c == st.col_gravity:
             return None  # times 1
-        return "lift"
+        if c == st.col_lift:
+            return "lift"
+        if c < st.col_held_rate:
+            return f"h{c - st.col_held}"
+        return f"hv{c - st.col_held_rate}"
 
 
 def plant_layout(st: Structure) -> dict[str, int]:
@@ -116,7 +120,7 @@ def _bw(layout: dict[str, int], j: int) -> str:
 
 
 #: The matrices whose non-zeros the plant's ``energy`` array holds, in this order.
-ENERGY_MATRICES = ("M", "K", "C", "Bg", "Bgd", "Kgg", "Cgg", "Qg", "Ql")
+ENERGY_MATRICES = ("M", "K", "C", "Bg", "Bgd", "Kgg", "Cgg", "Qg", "Ql", "Bh", "Bhd", "Khh", "Chh")
 
 
 def _deriv(st: Structure, energy: bool) -> list[str]:
@@ -134,6 +138,8 @@ def _deriv(st: Structure, energy: bool) -> list[str]:
     lines += [f"    g{j} = g[{j}]" for j in range(ng)]
     lines += [f"    gv{j} = r[{j}]" for j in range(ng)]
     lines.append(f"    lift = g[{st.channel_lift}]")
+    lines += [f"    h{j} = g[{st.channel_held + j}]" for j in range(st.nh)]
+    lines += [f"    hv{j} = r[{st.channel_held + j}]" for j in range(st.nh)]
     # strokes and their rates
     s_terms = _products(st.S, "PV", lay["S"], lambda r: r, lambda c: f"q{c}")
     sd_terms = _products(st.S, "PV", lay["S"], lambda r: r, lambda c: f"v{c}")
@@ -183,6 +189,8 @@ def _power(st: Structure) -> list[str]:
     terms = [f"PV[{off['C'] + k}] * v{r} * v{c}" for k, (r, c) in enumerate(zip(st.C.rows, st.C.cols))]
     terms += [f"-2.0 * PV[{off['Bgd'] + k}] * v{r} * gv{c}" for k, (r, c) in enumerate(zip(st.Bgd.rows, st.Bgd.cols))]
     terms += [f"PV[{off['Cgg'] + k}] * gv{r} * gv{c}" for k, (r, c) in enumerate(zip(st.Cgg.rows, st.Cgg.cols))]
+    terms += [f"-2.0 * PV[{off['Bhd'] + k}] * v{r} * hv{c}" for k, (r, c) in enumerate(zip(st.Bhd.rows, st.Bhd.cols))]
+    terms += [f"PV[{off['Chh'] + k}] * hv{r} * hv{c}" for k, (r, c) in enumerate(zip(st.Chh.rows, st.Chh.cols))]
     terms += [f"di{e}" for e in range(nf)]
     lines = [f"    dx[{d0}] = {_sum(terms)}"]
     # external power: gravity and lift on the coordinates, and the ground's work on springs,
@@ -201,6 +209,17 @@ def _power(st: Structure) -> list[str]:
     for k, (r, c) in enumerate(zip(st.Sg.rows, st.Sg.cols)):
         ground.setdefault(c, []).append(f"PV[{lay['Sg'] + k}] * F{r}")
     ext += [f"({_sum(ts)}) * gv{j}" for j, ts in sorted(ground.items())]
+    # the held reference does work on the hold's spring and damper in the same way
+    held: dict[int, list[str]] = {}
+    for k, (r, c) in enumerate(zip(st.Bh.rows, st.Bh.cols)):
+        held.setdefault(c, []).append(f"-PV[{off['Bh'] + k}] * q{r}")
+    for k, (r, c) in enumerate(zip(st.Khh.rows, st.Khh.cols)):
+        held.setdefault(r, []).append(f"PV[{off['Khh'] + k}] * h{c}")
+    for k, (r, c) in enumerate(zip(st.Bhd.rows, st.Bhd.cols)):
+        held.setdefault(c, []).append(f"-PV[{off['Bhd'] + k}] * v{r}")
+    for k, (r, c) in enumerate(zip(st.Chh.rows, st.Chh.cols)):
+        held.setdefault(r, []).append(f"PV[{off['Chh'] + k}] * hv{c}")
+    ext += [f"({_sum(ts)}) * hv{j}" for j, ts in sorted(held.items())]
     lines.append(f"    dx[{d0 + 1}] = {_sum(ext)}")
     for e in range(nf):
         lines.append(f"    dx[{d0 + 2 + e}] = F{e} * sd{e}")
@@ -241,10 +260,13 @@ def _energies(st: Structure) -> list[str]:
     stored = [f"PV[{off['K'] + k}] * x[{r}] * x[{c}]" for k, (r, c) in enumerate(zip(st.K.rows, st.K.cols))]
     stored += [f"PV[{off['Kgg'] + k}] * g[{r}] * g[{c}]" for k, (r, c) in enumerate(zip(st.Kgg.rows, st.Kgg.cols))]
     cross = [f"PV[{off['Bg'] + k}] * x[{r}] * g[{c}]" for k, (r, c) in enumerate(zip(st.Bg.rows, st.Bg.cols))]
+    hc = st.channel_held
+    stored += [f"PV[{off['Khh'] + k}] * g[{hc + r}] * g[{hc + c}]" for k, (r, c) in enumerate(zip(st.Khh.rows, st.Khh.cols))]
+    cross += [f"PV[{off['Bh'] + k}] * x[{r}] * g[{hc + c}]" for k, (r, c) in enumerate(zip(st.Bh.rows, st.Bh.cols))]
     lines = ['@njit(cache=True, nogil=True, fastmath=FASTMATH, error_model="numpy")',
              "def energies(x, g, r, PV):",
              '    """Kinetic and stored energy (J): T = qd^T M qd / 2, V = q^T K q / 2 - q^T B_g xg + xg^T K_gg xg / 2',
-             '    + every element\'s stored energy."""',
+             '    - q^T B_h r + r^T K_hh r / 2 + every element\'s stored energy."""',
              f"    kinetic = 0.5 * ({_sum(kinetic)})",
              f"    stored = 0.5 * ({_sum(stored)}) - ({_sum(cross)})"]
     s_terms = _products(st.S, "PV", lay["S"], lambda r: r, lambda c: f"x[{c}]")
