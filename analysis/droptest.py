@@ -295,8 +295,10 @@ def _hold_text(result) -> str:
     case = result.case
     when = ("held for the whole run" if case.derotation_time is None else
             f"held until {case.derotation_time:g} s, then moved to level at {np.degrees(case.derotation_rate):.3g} deg/s")
+    lift = ("" if case.zero_lift is None else
+            f" The lift follows the held attitude (zero lift at {np.degrees(case.zero_lift):.3g} deg nose up).")
     return (f" The pilot's attitude hold acts on {markdown_code(m.hold_on)} ({m.B_h[j, 0]:.4g} N m/rad, "
-            f"{m.B_hd[j, 0]:.4g} N m s/rad); its reference, the touchdown attitude, is {when}. "
+            f"{m.B_hd[j, 0]:.4g} N m s/rad); its reference, the touchdown attitude, is {when}.{lift} "
             "`hold_moment_max_Nm` is the largest moment it needed.")
 
 

@@ -818,7 +818,7 @@ class Model:
     def touchdown(self, sink: float = 3.05, nose_up: float = 6.0, roll: float = 0.0,
                   controllers: Sequence[str] | None = None, lift: float | None = None, clearance: float = 0.0,
                   duration: float = 1.0, scenario=None, derotation_time: float | None = None,
-                  derotation_rate: float = 2.0) -> list:
+                  derotation_rate: float = 2.0, zero_lift_attitude: float | None = None) -> list:
         """An aircraft drop model's landing impact with each touchdown law (``mrgear touchdown``).
 
         Parameters
@@ -845,6 +845,11 @@ class Model:
             nose from the touchdown attitude to level, s (default: the attitude is held).
         derotation_rate : float
             How fast the held attitude then moves, degrees per s (deg / s), > 0.
+        zero_lift_attitude : float, optional
+            With an attitude hold: the nose-up attitude of zero lift, degrees, below the
+            touchdown attitude; the lift then follows the held attitude (it falls as the nose
+            comes down, the angle of attack being the attitude on the runway). Default: the
+            lift does not follow it.
 
         Returns
         -------
@@ -870,12 +875,15 @@ class Model:
         derotation_time = None if derotation_time is None else checks.nonnegative(derotation_time, "derotation_time")
         derotation_rate = checks.positive(derotation_rate, "derotation_rate")
         setup = D.setup(self.params, lift)
-        if derotation_time is not None and setup.model.hold_on is None:
-            raise MrgearError(f"derotation_time: model '{setup.name}' has no attitude hold ([attitude_hold] in its "
-                              "description), so nothing lowers the nose")
+        zero_lift = None if zero_lift_attitude is None else checks.finite(zero_lift_attitude, "zero_lift_attitude")
+        for value, name in ((derotation_time, "derotation_time"), (zero_lift, "zero_lift_attitude")):
+            if value is not None and setup.model.hold_on is None:
+                raise MrgearError(f"{name}: model '{setup.name}' has no attitude hold ([attitude_hold] in its "
+                                  "description), so nothing lowers the nose")
         case = D.DropCase(sink, pitch=D.nose_up_pitch(setup, nose_up), roll=D.roll_angle(setup, roll),
                           clearance=clearance, derotation_time=derotation_time,
-                          derotation_rate=float(np.radians(derotation_rate)))
+                          derotation_rate=float(np.radians(derotation_rate)),
+                          zero_lift=None if zero_lift is None else float(np.radians(zero_lift)))
         rollout = None if scenario is None else self.scenario(scenario)
         runway = None if rollout is None else rollout.runway
         from mrgear.analysis.droptest import rollout_speed
@@ -1257,7 +1265,8 @@ class Model:
     def touchdown_report(self, out: str | Path, sink: float = 3.05, nose_up: float = 6.0, roll: float = 0.0,
                          controllers: Sequence[str] | None = None, lift: float | None = None, duration: float = 1.0,
                          clearance: float = 0.0, tune: dict | None = None, scenario=None,
-                         derotation_time: float | None = None, derotation_rate: float = 2.0) -> list[dict]:
+                         derotation_time: float | None = None, derotation_rate: float = 2.0,
+                         zero_lift_attitude: float | None = None) -> list[dict]:
         """A landing impact with each law, written to ``out/`` (``mrgear touchdown``).
 
         Parameters
@@ -1286,6 +1295,9 @@ class Model:
             With an attitude hold: when the nose starts to come down, s (default: held).
         derotation_rate : float
             How fast the held attitude then moves to level, degrees per s (deg / s), > 0.
+        zero_lift_attitude : float, optional
+            With an attitude hold: the nose-up attitude of zero lift, degrees; the lift then
+            follows the held attitude (see :meth:`touchdown`).
 
         Returns
         -------
@@ -1313,7 +1325,8 @@ class Model:
             tuned, gains = droptest.tune_touchdown(self.params, sink, nose_up, roll, tune, lift, clearance, duration)
             model = Model(self.params, self.numeric, gains, self.description)
         results = model.touchdown(sink, nose_up, roll, controllers, lift=lift, clearance=clearance, duration=duration,
-                                  scenario=scenario, derotation_time=derotation_time, derotation_rate=derotation_rate)
+                                  scenario=scenario, derotation_time=derotation_time, derotation_rate=derotation_rate,
+                                  zero_lift_attitude=zero_lift_attitude)
         return droptest.write_touchdown(Path(out), self.params, results, sink, nose_up, roll, tuned=tuned, tune=tune,
                                         scenario=None if scenario is None else self.scenario(scenario))
 

@@ -77,6 +77,8 @@ class DropCase:
     derotation_time : with an attitude hold (``[attitude_hold]``), when the held attitude
         starts to move from the touchdown attitude to level, s (None: held the whole run)
     derotation_rate : how fast the held attitude then moves, rad/s
+    zero_lift : with an attitude hold, the nose-up attitude of zero lift, rad: the lift then
+        follows the held attitude (it falls as the nose is lowered); None: it does not
     """
 
     sink: float
@@ -86,6 +88,7 @@ class DropCase:
     clearance: float = 0.0
     derotation_time: float | None = None
     derotation_rate: float = DEFAULT_DEROTATION_RATE
+    zero_lift: float | None = None
 
     def held(self, drop: "DropSetup", x0: np.ndarray) -> list[AttitudeSchedule]:
         """The schedule of the model's held reference attitude (none without an attitude hold): the attitude
@@ -417,11 +420,18 @@ def run_drops(drop: DropSetup, cases: list[DropCase], laws: list[Controller], du
     channels = {}
     for k, c in enumerate(cases):
         held = c.held(setups[c.lift], starts[k])
-        key = (c.lift, tuple(held))
+        key = (c.lift, tuple(held), c.zero_lift)
         if key not in channels:
-            channels[key] = inputs_for(runway, st.ng, setups[c.lift].model.lift_factor, dt, n_steps,
-                                       lift_speed=lift_speed, held=held)
-    inputs = {k: channels[(c.lift, tuple(c.held(setups[c.lift], starts[k])))] for k, c in enumerate(cases)}
+            if c.zero_lift is not None and not held:
+                raise DropError(f"zero-lift attitude: model '{drop.name}' has no attitude hold ([attitude_hold]), so "
+                                "its lift cannot follow the attitude")
+            try:
+                channels[key] = inputs_for(runway, st.ng, setups[c.lift].model.lift_factor, dt, n_steps,
+                                           lift_speed=lift_speed, held=held, zero_lift=c.zero_lift)
+            except ValueError as err:
+                raise DropError(str(err)) from None
+    inputs = {k: channels[(c.lift, tuple(c.held(setups[c.lift], starts[k])), c.zero_lift)]
+              for k, c in enumerate(cases)}
     rates = {law.steps_per_sample(dt) for law in laws}
     if len(rates) != 1:
         raise DropError(f"the laws of one batch of drops must share a sample rate ({sorted(rates)} steps per sample)")

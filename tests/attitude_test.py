@@ -115,6 +115,23 @@ def test_the_core_agrees_with_the_reference_solver_through_the_impact_and_the_de
     assert summary["hold_moment_max_Nm"] > 0
 
 
+def test_the_lift_follows_the_held_attitude_and_the_energy_still_balances(rig):
+    """With a zero-lift attitude a0 the lift factor is L0 (a(t) - a0) / (a(0) - a0), a(t) the held nose-up attitude."""
+    from mrgear.sim.core.inputs import constant_lift, lift_following_attitude
+
+    hold = AttitudeSchedule(0.08, derotation_time=0.1, rate=0.2)
+    lift = lift_following_attitude(constant_lift(0.9), hold, zero_lift=-0.02)
+    value, rate = lift(np.array([0.0, 0.2, 0.6]))
+    assert value.tolist() == pytest.approx([0.9, 0.9 * 0.08 / 0.1, 0.9 * 0.02 / 0.1], rel=1e-12)
+    assert rate.tolist() == pytest.approx([0.0, -0.9 * 0.2 / 0.1, 0.0], rel=1e-12)
+    setup = D.setup(rig.params)
+    case = D.DropCase(1.5, pitch=0.08, derotation_time=0.1, derotation_rate=0.2, zero_lift=-0.02)
+    [result] = D.run_drops(setup, [case], [D.law("passive", setup)], duration=0.8)
+    assert result.summary()["energy_balance_rel_err"] < 1e-6  # the lift's work, now varying, still accounted
+    with pytest.raises(MrgearError, match="zero-lift attitude .* must lie below the touchdown attitude"):
+        D.run_drops(setup, [D.DropCase(1.5, pitch=0.08, zero_lift=0.1)], [D.law("passive", setup)], duration=0.2)
+
+
 def test_bad_input_on_the_hold_is_one_line(rig, tmp_path):
     text = MODEL.read_text().replace('[attitude_hold]\non = "phi"', '[attitude_hold]\non = "z"')
     bad = tmp_path / "bad_hold.toml"

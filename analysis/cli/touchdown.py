@@ -48,7 +48,7 @@ def cmd_touchdown(args) -> None:
     rows = model.touchdown_report(args.out, args.sink, nose_up, args.roll, _drop_laws(args, numeric), lift=args.lift,
                                   duration=duration, clearance=args.clearance, tune=_tune_budget(args),
                                   scenario=scenario, derotation_time=args.derotate_at,
-                                  derotation_rate=args.derotation_rate)
+                                  derotation_rate=args.derotation_rate, zero_lift_attitude=args.zero_lift_attitude)
     for row in rows:
         print(f"{row['controller']:>16s}: load factor {row['load_factor']:.2f}, energy balance "
               f"{_or_blank(row['energy_balance_rel_err'], '.1e')}")
@@ -130,6 +130,10 @@ def register(sub) -> None:
                         "the nose from the touchdown attitude to level, s (default: the attitude is held)")
     p.add_argument("--derotation-rate", type=positive_float, default=2.0, metavar="DEG_PER_S",
                    help="how fast the held attitude then moves to level, deg/s (default: %(default)s)")
+    p.add_argument("--zero-lift-attitude", type=finite_float, default=None, metavar="DEG",
+                   help="with an attitude hold: the nose-up attitude of zero lift, degrees, below the touchdown "
+                        "attitude; the lift then follows the held attitude, falling as the nose comes down "
+                        "(default: it does not)")
     p.add_argument("--lift", type=nonnegative_float, nargs="?", const=1.0, default=None, metavar="LIFT", help=LIFT_HELP)
     p.add_argument("--controllers", type=name_list, default=None, help=f"comma-separated laws: {LAWS_HELP}")
     p.add_argument("--clearance", type=nonnegative_float, default=0.0, metavar="M", help=CLEARANCE_HELP)

@@ -90,6 +90,32 @@ def lift_following_speed(factor: float, speed: float, acceleration: float
     return lift
 
 
+def lift_following_attitude(lift, schedule, zero_lift: float
+                            ) -> Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]:
+    """``lift`` (a lift factor schedule) times the lift coefficient's change with the held attitude.
+
+    With the flight path level on the runway the angle of attack is the attitude, and
+    the lift coefficient is proportional to ``a - zero_lift`` (``a``: the nose-up angle,
+    rad; ``zero_lift``: the attitude of zero lift, rad nose up, below the touchdown
+    attitude).  ``schedule`` (sim.attitude.AttitudeSchedule) gives the held attitude: as
+    the pilot lowers the nose, the lift falls by ``(a(t) - zero_lift) / (a(0) - zero_lift)``.
+    The nose-up sense is the sign of the schedule's start (a touchdown lands nose up).
+    """
+    sense = 1.0 if schedule.start >= 0 else -1.0
+    span = sense * schedule.start - zero_lift
+    if not span > 0:
+        raise ValueError(f"zero-lift attitude {np.degrees(zero_lift):.3g} deg: must lie below the touchdown attitude "
+                         f"{np.degrees(sense * schedule.start):.3g} deg nose up")
+
+    def follow(t):
+        base, base_rate = lift(t)
+        r, r_rate = schedule.values(t)
+        factor = (sense * r - zero_lift) / span
+        return base * factor, base_rate * factor + base * sense * r_rate / span
+
+    return follow
+
+
 def sample(channels: Channels, dt: float, n_steps: int, split_breakpoints: bool = True) -> Inputs:
     """The kernel's :class:`~sim.core.kernel.Inputs` of ``channels`` over ``n_steps`` steps of ``dt``."""
     t = np.arange(2 * n_steps + 1) * (0.5 * dt)
@@ -136,9 +162,18 @@ def sample(channels: Channels, dt: float, n_steps: int, split_breakpoints: bool 
 
 def inputs_for(runway, inputs: int, lift: float, dt: float, n_steps: int,
                split_breakpoints: bool = True, schedule: Sequence | None = None,
-               lift_speed: tuple[float, float] | None = None, held: Sequence = ()) -> Inputs:
+               lift_speed: tuple[float, float] | None = None, held: Sequence = (),
+               zero_lift: float | None = None) -> Inputs:
     """Shorthand: a runway (or None) and a lift factor, sampled for the kernel; constant, or with ``lift_speed``
     = (speed at t = 0 in m/s, acceleration in m/s^2) following the square of the speed from ``lift`` at t = 0;
-    ``held``: the attitude schedule of each held reference (sim.attitude)."""
+    ``held``: the attitude schedule of each held reference (sim.attitude); ``zero_lift`` (rad nose up): the lift
+    also follows the first held attitude (:func:`lift_following_attitude`)."""
     schedule_of_lift = constant_lift(lift) if lift_speed is None else lift_following_speed(lift, *lift_speed)
-    return sample(RunwayAndLift(runway, inputs, schedule_of_lift, held=tuple(held)), dt, n_steps, split_breakpoints)
+    breaks: tuple[float, ...] = ()
+    if zero_lift is not None:
+        if not held:
+            raise ValueError("a lift that follows the attitude needs an attitude hold ([attitude_hold])")
+        schedule_of_lift = lift_following_attitude(schedule_of_lift, held[0], zero_lift)
+        breaks = tuple(held[0].breakpoints())
+    return sample(RunwayAndLift(runway, inputs, schedule_of_lift, breaks, held=tuple(held)), dt, n_steps,
+                  split_breakpoints)
