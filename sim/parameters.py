@@ -50,6 +50,8 @@ class ModelParameters:
     force_scaling: np.ndarray
     elements: dict = field(default_factory=dict)
     sha256: str = ""
+    #: the numeric model of these values, kept with the generated module it came from (see :meth:`numeric`)
+    _numeric: dict = field(default_factory=dict, compare=False, repr=False)
 
     def element_rows(self) -> np.ndarray:
         """One compiled parameter row per force element, model order (sim.force_elements)."""
@@ -69,7 +71,19 @@ class ModelParameters:
         return valve if valve is not None else self.damper
 
     def numeric(self) -> NumericModel:
-        return numeric_model(self.model, self.values)
+        """The generated matrices at these values (sim.model.NumericModel); evaluated once per generated module.
+
+        The arrays are read-only: the model is shared by everyone who asks for it.
+        """
+        module = load_generated(self.model)
+        cached = self._numeric.get("model")
+        if cached is None or cached[0] is not module:
+            model = numeric_model(self.model, self.values)
+            for value in vars(model).values():
+                if isinstance(value, np.ndarray):
+                    value.setflags(write=False)
+            self._numeric["model"] = cached = (module, model)
+        return cached[1]
 
     def provenance(self) -> dict[str, str]:
         """Model name, the source hash of its generated code and the parameter file: for result metadata."""

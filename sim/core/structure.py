@@ -235,7 +235,12 @@ def _structure(name: str, module_sha256: str) -> Structure:
 def module_digest(name: str) -> str:
     """SHA-256 of the generated module's text (it changes with any edit of the description)."""
     mod = load_generated(name)
-    return hashlib.sha256(open(mod.__file__, "rb").read()).hexdigest()
+    digest = getattr(mod, "_mrgear_text_sha256", None)  # a module object is replaced when its file changes
+    if digest is None:
+        with open(mod.__file__, "rb") as f:
+            digest = hashlib.sha256(f.read()).hexdigest()
+        mod._mrgear_text_sha256 = digest
+    return digest
 
 
 def structure(name: str) -> Structure:
