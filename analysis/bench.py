@@ -24,7 +24,6 @@ from __future__ import annotations
 import logging
 import os
 import platform
-import re
 import subprocess
 import sys
 import tempfile
@@ -86,11 +85,9 @@ def first_command(params: ModelParameters, scenario_file: Path | None) -> dict:
     times = {}
     with tempfile.TemporaryDirectory(prefix="mrgear-bench-") as tmp:
         env = dict(os.environ, MRGEAR_CACHE_DIR=str(Path(tmp) / "cache"), NUMBA_CACHE_DIR=str(Path(tmp) / "numba"))
-        scenario = Path(tmp) / "scenario.toml"
-        scenario.write_text(_with_duration((scenario_file or SCENARIOS_DIR / "paper.toml").read_text(),
-                                           FIRST_COMMAND_DURATION))
+        scenario = scenario_file or SCENARIOS_DIR / "paper.toml"
         argv = [sys.executable, "-m", "mrgear.analysis.cli", "simulate", "--model", params.model,
-                "--params", str(params.source), "--scenario", str(scenario)]
+                "--params", str(params.source), "--scenario", str(scenario), "--duration", repr(FIRST_COMMAND_DURATION)]
         for key in ("cold", "warm"):
             t0 = time.perf_counter()
             done = subprocess.run(argv + ["--out", str(Path(tmp) / key)], env=env, capture_output=True, text=True)
@@ -113,12 +110,6 @@ def derivation(description: str | Path) -> dict:
     if done.returncode != 0:
         raise MrgearError("bench: the timed `mrgear derive` failed: " + " ".join((done.stderr.strip().splitlines() or ["?"])[-1:]))
     return {"derivation_s": elapsed}
-
-
-def _with_duration(scenario_text: str, duration: float) -> str:
-    """A scenario file's text with its [scenario] duration set to ``duration`` s."""
-    text, n = re.subn(r"(?m)^duration\s*=.*$", f"duration = {duration!r}", scenario_text, count=1)
-    return text if n else re.sub(r"(?m)^\[scenario\]\s*$", f"[scenario]\nduration = {duration!r}", text, count=1)
 
 
 def single_runs(params: ModelParameters, scenario, repeats: int, skip_reference: bool) -> dict:

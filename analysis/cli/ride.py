@@ -13,7 +13,7 @@ LAWS = ("passive, constant:V, pid, fuzzy, skyhook, skyhook-continuous, groundhoo
 
 def cmd_simulate(args) -> None:
     model = load(args)
-    scenario = model.scenario(args.scenario)
+    scenario = model.scenario(args.scenario, duration=args.duration)
     controller = model.controller(args.controller)
     result = model.simulate(scenario, controller, dt=args.dt, solver=args.solver)
     result.save(args.out)
@@ -78,6 +78,8 @@ def register(sub) -> None:
                        description="Simulate a model on a runway scenario with one voltage law.")
     add_model_args(p, gains=True)
     p.add_argument("--scenario", type=Path, default=None, help="scenario TOML (default: scenarios/paper.toml)")
+    p.add_argument("--duration", type=positive_float, default=None,
+                   help="length of the run, s (default: the scenario's duration)")
     p.add_argument("--controller", default="passive", help=f"{LAWS} (default: %(default)s)")
     p.add_argument("--dt", type=positive_float, default=None,
                    help=f"integrator step of the fast solver, s (default: {DEFAULT_DT:g}, halved until the "
