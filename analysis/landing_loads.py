@@ -197,14 +197,14 @@ def landing_loads(params, conditions: LandingConditions, laws: list, spin: bool 
         _check_spin_gears(conditions, gears, drop.name)
     results = run_drops(drop, [c for _, c in cases], laws, duration=duration, dt=dt or DEFAULT_DT)
     static = _static_reactions(params, gears)
-    rows, spin_runs, by = [], {}, {}
+    rows, spin_runs, by, cache = [], {}, {}, {}
     for k, (condition, _) in enumerate(cases):
         for m, lw in enumerate(laws):
             result = results[k * len(laws) + m]
             by[(condition.name, lw.name)] = result
             for g in gears:
                 row, run = _row(result, condition, lw.name, g, gears, attitudes[condition.name], static[g.label],
-                                conditions, spin)
+                                conditions, spin, cache)
                 rows.append(row)
                 if run is not None:
                     spin_runs[(condition.name, lw.name, g.label)] = run
@@ -276,7 +276,7 @@ def _static_reactions(params, gears: list[GearGroup]) -> dict[str, float | None]
 
 
 def _row(result, condition, law: str, gear: GearGroup, gears: list[GearGroup], nose_up: float,
-         static: float | None, conditions: LandingConditions, spin: bool):
+         static: float | None, conditions: LandingConditions, spin: bool, cache: dict):
     drop = result.drop
     vertical = sum(result[f"push_{drop.forces[i]}"] for i in gear.tires)
     peak = int(np.argmax(vertical))
@@ -298,7 +298,11 @@ def _row(result, condition, law: str, gear: GearGroup, gears: list[GearGroup], n
     run = None
     if spin and contacts:
         wheel, _ = conditions.spin_up[gear.label]
-        run = spin_up(wheel, condition.get("landing_speed"), result.t, np.maximum(vertical, 0.0))
+        speed, history = condition.get("landing_speed"), np.maximum(vertical, 0.0)
+        key = (wheel, speed, history.tobytes())  # symmetric gears see the same history: integrate it once
+        if key not in cache:
+            cache[key] = spin_up(wheel, speed, result.t, history)
+        run = cache[key]
         at = int(np.argmin(np.abs(result.t - run.peak_aft_time)))
         row.update(spin_up_drag_N=run.peak_aft, spin_up_drag_t_s=run.peak_aft_time,
                    spin_up_vertical_N=float(vertical[at]), spin_up_ratio=run.peak_aft / v_max if v_max > 0 else None,

@@ -872,6 +872,100 @@ class Model:
         return D.run_drops(setup, [case], self._drop_laws(setup, controllers), duration=duration, runway=runway,
                            lift_speed=lift_speed)
 
+    def landing_loads(self, conditions: str | Path | None = None, controllers: Sequence[str] | None = None,
+                      spin_up: bool = False, duration: float = 1.0, dt: float | None = None):
+        """The CS/FAR 25 landing conditions of a drop model: loads per condition, law and gear (``mrgear landing-loads``).
+
+        Each condition of the conditions file (level landing with the nose wheel just clear and with every
+        gear together, 25.479(c); tail-down, 25.481; one-gear, 25.483) is a drop at the file's sink speed and
+        lift; per gear the largest vertical ground reaction, the aft drag of 25 % of it where 25.479(d)(1)
+        applies, the strut's stroke and the gear load factor, and the condition that sizes each gear.
+
+        Parameters
+        ----------
+        conditions : str or Path, optional
+            Conditions file (default: ``<params file stem>.landing.toml`` beside the parameter file).
+        controllers : sequence of str, optional
+            Touchdown laws (see :meth:`drop`).
+        spin_up : bool
+            Also the rational spin-up and spring-back drag of each gear (sim.spinup), from the file's
+            ``[spin_up."<gear>"]`` tables.
+        duration : float
+            Length of each drop, s.
+        dt : float, optional
+            Integrator step, s (default 5e-4).
+
+        Returns
+        -------
+        LandingLoads
+            ``rows`` (one per condition x law x gear), ``sizing`` (per law and gear), ``attitudes`` (deg
+            nose up), the drops (``results``) and spin-up runs (``spin``).
+
+        Examples
+        --------
+        >>> import mrgear
+        >>> jet = mrgear.load_model("aircraft10_touchdown")
+        >>> loads = jet.landing_loads(controllers=["passive"], duration=0.5)
+        >>> row = loads.row("level_all_gears", "passive", "rear-left gear")
+        >>> round(row["vertical_max_N"] / 1e3), round(row["drag_rule_N"] / 1e3)
+        (262, 66)
+        """
+        from mrgear.analysis import landing_conditions, landing_loads
+        from mrgear.sim import drop as D
+
+        duration = checks.positive(duration, "duration")
+        dt = D.DEFAULT_DT if dt is None else checks.positive(dt, "dt")
+        path = landing_conditions.default_conditions_file(self.params.source) if conditions is None else conditions
+        if conditions is None and not Path(path).is_file():
+            raise landing_conditions.LandingConditionsError(
+                f"{path}: conditions file not found (model '{self.name}' ships none): give one (see "
+                "params/aircraft10_touchdown.landing.toml)")
+        file = landing_conditions.load_conditions(path)
+        setup = D.setup(self.params)
+        laws = self._drop_laws(setup, controllers)
+        return landing_loads.landing_loads(self.params, file, laws, spin=bool(spin_up), duration=duration, dt=dt)
+
+    def landing_loads_report(self, out: str | Path, conditions: str | Path | None = None,
+                             controllers: Sequence[str] | None = None, spin_up: bool = False, duration: float = 1.0,
+                             dt: float | None = None):
+        """The landing conditions of :meth:`landing_loads`, written to ``out/`` (``mrgear landing-loads``).
+
+        Parameters
+        ----------
+        out : str or Path
+            Output directory: ``loads.csv``, ``sizing.csv``, ``summary.md``, the figure and its CSV, histories.
+        conditions : str or Path, optional
+            Conditions file (default: ``<params file stem>.landing.toml`` beside the parameter file).
+        controllers : sequence of str, optional
+            Touchdown laws (see :meth:`drop`).
+        spin_up : bool
+            Also the rational spin-up and spring-back drag of each gear.
+        duration : float
+            Length of each drop, s.
+        dt : float, optional
+            Integrator step, s (default 5e-4).
+
+        Returns
+        -------
+        LandingLoads
+            What was written (see :meth:`landing_loads`).
+
+        Examples
+        --------
+        >>> import mrgear
+        >>> mrgear.load_model("droprig").landing_loads_report("results/landing", conditions="none.toml")
+        Traceback (most recent call last):
+        ...
+        mrgear.analysis.landing_conditions.LandingConditionsError: none.toml: conditions file not found
+        """
+        from mrgear.analysis import landing_loads
+        from mrgear.sim.atomic import note_run
+
+        loads = self.landing_loads(conditions, controllers, spin_up=spin_up, duration=duration, dt=dt)
+        note_run(conditions=loads.conditions.source, conditions_sha256=loads.conditions.sha256)
+        landing_loads.write_landing_loads(Path(out), loads)
+        return loads
+
     def _drop_laws(self, setup, controllers):
         from mrgear.sim import drop as D
 

@@ -22,11 +22,11 @@ from pathlib import Path
 from mrgear.sim.errors import MrgearError
 
 from ..output import one_line
-from . import bench, export, model, paper, ride, touchdown
+from . import bench, export, landing, model, paper, ride, touchdown
 from .options import add_output_args, log_level
 
 #: The command groups, in the order ``mrgear --help`` lists their commands.
-GROUPS = (model, ride, touchdown, export, bench, paper)
+GROUPS = (model, ride, touchdown, landing, export, bench, paper)
 
 #: The commands that lock and check their --out before any work (the others manage their outputs themselves).
 _SELF_MANAGED_OUTPUT = ("report", "reproduce", "fmu")
