@@ -496,13 +496,20 @@ def _loads_figure(loads: LandingLoads, tmp: Path) -> None:
             ax.set_xticks(range(len(gears)), gears, fontsize=8)
             ax.grid(alpha=0.3, axis="y")
         axes[0, col].set_title(law, fontsize=10)
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
     axes[0, 0].set_ylabel("max vertical ground reaction [kN]")
-    axes[1, 0].set_ylabel(f"aft drag [kN]: bars {loads.conditions.drag_ratio:g} x vertical"
-                          + (", diamonds spin-up peak" if loads.spin else ""))
+    axes[1, 0].set_ylabel("aft drag [kN]")
     handles, labels = axes[0, 0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="lower center", ncol=len(conditions), fontsize=8, frameon=False)
-    fig.suptitle(f"{loads.model}: landing loads per gear (hatched: touched after the condition's gears)")
-    fig.subplots_adjust(bottom=0.12)
+    handles += [Patch(facecolor="0.7", edgecolor="0.2"), Patch(facecolor="0.9", edgecolor="0.2", hatch="//")]
+    labels += [f"bar: drag {loads.conditions.drag_ratio:g} x vertical", "hatched: touched after the condition's gears"]
+    if loads.spin:
+        handles.append(Line2D([], [], marker="D", color="k", linestyle=""))
+        labels.append("spin-up drag peak")
+    fig.legend(handles, labels, loc="lower center", ncol=min(len(labels), 4), fontsize=8, frameon=False)
+    fig.suptitle(f"{loads.model}: landing loads per gear, condition and law")
+    fig.subplots_adjust(bottom=0.16)
     save(fig, tmp / "landing_loads.png")
     write_csv(tmp / "landing_loads.csv", ["controller", "condition", "gear", "in_condition", "vertical_max_kN",
                                           "drag_rule_kN", "spin_up_drag_kN"], csv_rows)
