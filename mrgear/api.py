@@ -5,7 +5,7 @@ Every argument is checked as the command line checks its options
 here too.  Nothing is written to disk except by :meth:`Model.fmu`, :func:`derive`
 and the entry points of the ``mrgear`` commands that write their directory
 (:meth:`Model.modal_report`, :meth:`Model.hysteresis_report`, :meth:`Model.compare`, :meth:`Model.tune_report`, :meth:`Model.freq_report`,
-:meth:`Model.sweep`, :meth:`Model.droptest`, :meth:`Model.touchdown_report`,
+:meth:`Model.sweep`, :meth:`Model.droptest`, :meth:`Model.touchdown_report`, :meth:`Model.landing_loads_report`,
 :func:`validate`, :func:`report`, :func:`reproduce`): the commands parse their
 options and call this module.  Messages go to :mod:`logging` (loggers
 ``mrgear.<module>``), never to stdout or stderr.
