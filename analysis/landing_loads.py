@@ -193,8 +193,7 @@ def landing_loads(params, conditions: LandingConditions, laws: list, spin: bool 
         pitch = _pitch(drop, conditions, condition, has_nose)
         attitudes[condition.name] = _nose_up_degrees(drop, pitch)
         cases.append((condition, DropCase(conditions.sink, pitch=pitch, lift=conditions.lift)))
-    if spin:
-        _check_spin_gears(conditions, gears, drop.name)
+    _check_spin_gears(conditions, gears, drop.name, spin)
     results = run_drops(drop, [c for _, c in cases], laws, duration=duration, dt=dt or DEFAULT_DT)
     static = _static_reactions(params, gears)
     rows, spin_runs, by, cache = [], {}, {}, {}
@@ -252,13 +251,14 @@ def _nose_up_degrees(drop, pitch: float) -> float:
     return float(np.degrees(pitch) * np.sign(nose_up_pitch(drop, 1.0)))
 
 
-def _check_spin_gears(conditions: LandingConditions, gears: list[GearGroup], model: str) -> None:
+def _check_spin_gears(conditions: LandingConditions, gears: list[GearGroup], model: str, spin: bool) -> None:
+    """Every [spin_up."<gear>"] names a gear of the model; with the spin-up model every gear has one."""
     labels = [g.label for g in gears]
     for gear in conditions.spin_up:
         if gear not in labels:
             raise conditions.error(f'spin_up."{gear}"', f"model '{model}' has no gear '{gear}' (its gears: {labels})")
     missing = [g for g in labels if g not in conditions.spin_up]
-    if missing:
+    if spin and missing:
         raise conditions.error("spin_up", f"no table for gear(s) {missing} of model '{model}' (the spin-up model "
                                           f"needs [spin_up.\"<gear>\"] for each of {labels})")
 

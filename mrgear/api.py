@@ -918,8 +918,8 @@ class Model:
         path = landing_conditions.default_conditions_file(self.params.source) if conditions is None else conditions
         if conditions is None and not Path(path).is_file():
             raise landing_conditions.LandingConditionsError(
-                f"{path}: conditions file not found (model '{self.name}' ships none): give one (see "
-                "params/aircraft10_touchdown.landing.toml)")
+                f"{path}: conditions file not found (model '{self.name}' ships none): give one with --conditions "
+                "FILE (the format: params/aircraft10_touchdown.landing.toml)")
         file = landing_conditions.load_conditions(path)
         setup = D.setup(self.params)
         laws = self._drop_laws(setup, controllers)

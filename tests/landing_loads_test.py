@@ -260,3 +260,10 @@ def test_a_model_without_pitch_lands_level_only(tmp_path):
     with pytest.raises(LandingConditionsError, match=r"\[tail_down\] model 'droprig' has no pitch coordinate") as err:
         rig.landing_loads(path, duration=0.5)
     assert str(err.value).startswith(str(path)) and "\n" not in str(err.value)
+
+
+def test_a_spin_up_table_for_a_gear_the_model_lacks_is_refused(tmp_path):
+    path = _write(tmp_path, "[level_all_gears]\nlanding_speed = 80.0\n[spin_up.nose]\n" + GEAR)
+    with pytest.raises(LandingConditionsError, match=r"\[spin_up.\"nose\"\] model 'droprig' has no gear 'nose' "
+                                                     r"\(its gears: \['main'\]\)"):
+        mrgear.load_model("droprig").landing_loads(path)
