@@ -160,6 +160,10 @@ class LandingLoads:
         (condition, law, gear) -> sim.spinup.SpinUpResult (empty without the spin-up model).
     notes : list of str
         What the reader must know about these numbers.
+    tuned : sim.drop_tuning.TouchdownTuning or None
+        The force-tracking law's PSO tuning over the conditions, when one was asked for.
+    tune_budget : dict or None
+        Its PSO budget: particles, iterations, seed.
     """
 
     model: str
@@ -172,6 +176,8 @@ class LandingLoads:
     results: dict = field(repr=False, default_factory=dict)
     spin: dict = field(repr=False, default_factory=dict)
     notes: list[str] = field(default_factory=list)
+    tuned: object = field(default=None, repr=False)
+    tune_budget: dict | None = None
 
     def row(self, condition: str, law: str, gear: str) -> dict:
         """The row of one condition, law and gear."""
@@ -183,16 +189,7 @@ def landing_loads(params, conditions: LandingConditions, laws: list, spin: bool 
     """Run the conditions of ``conditions`` on ``params``' drop model with each law (sim.controllers objects)."""
     from mrgear.sim.drop import DEFAULT_DT
 
-    drop = _setup(params, conditions)
-    gears = gear_groups(drop)
-    has_nose = any(g.nose for g in gears)
-    attitudes, cases = {}, []
-    for condition in conditions.conditions:
-        if condition.name == "one_gear":
-            continue
-        pitch = _pitch(drop, conditions, condition, has_nose)
-        attitudes[condition.name] = _nose_up_degrees(drop, pitch)
-        cases.append((condition, DropCase(conditions.sink, pitch=pitch, lift=conditions.lift)))
+    drop, gears, has_nose, attitudes, cases = condition_cases(params, conditions)
     _check_spin_gears(conditions, gears, drop.name, spin)
     results = run_drops(drop, [c for _, c in cases], laws, duration=duration, dt=dt or DEFAULT_DT)
     static = _static_reactions(params, gears)
@@ -211,9 +208,34 @@ def landing_loads(params, conditions: LandingConditions, laws: list, spin: bool 
         rows += _one_gear_rows(rows, gears, [lw.name for lw in laws], conditions)
     order = {c.name: i for i, c in enumerate(conditions.conditions)}
     rows.sort(key=lambda r: (order[r["condition"]], [lw.name for lw in laws].index(r["controller"])))
-    notes = _notes(conditions, gears, has_nose, spin)
+    notes = _notes(conditions, gears, has_nose, spin, drop.model.hold_on)
     return LandingLoads(drop.name, str(params.source), conditions, [lw.name for lw in laws], attitudes, rows,
                         _sizing(rows, gears, [lw.name for lw in laws]), by, spin_runs, notes)
+
+
+def condition_cases(params, conditions: LandingConditions):
+    """The drops of the conditions (one_gear has none of its own): ``(drop, gears, has_nose, attitudes, cases)``
+    with ``attitudes`` condition -> degrees nose up and ``cases`` [(condition, sim.drop.DropCase)]."""
+    drop = _setup(params, conditions)
+    gears = gear_groups(drop)
+    has_nose = any(g.nose for g in gears)
+    attitudes, cases = {}, []
+    for condition in conditions.conditions:
+        if condition.name == "one_gear":
+            continue
+        pitch = _pitch(drop, conditions, condition, has_nose)
+        attitudes[condition.name] = _nose_up_degrees(drop, pitch)
+        cases.append((condition, DropCase(conditions.sink, pitch=pitch, lift=conditions.lift)))
+    return drop, gears, has_nose, attitudes, cases
+
+
+def tune_on_conditions(params, conditions: LandingConditions, tune: dict, duration: float = 0.8):
+    """The force-tracking law tuned by PSO over every condition's drop at once (sim.drop_tuning: efficiency, peak
+    strut force and occupant peak acceleration, averaged over the conditions): ``(tuning, Gains)``."""
+    from .droptest import _tune
+
+    drop, _, _, _, cases = condition_cases(params, conditions)
+    return _tune(drop, [], tune, cases=[case for _, case in cases], duration=duration)
 
 
 def _setup(params, conditions: LandingConditions):
@@ -354,10 +376,12 @@ def _sizing(rows: list[dict], gears: list[GearGroup], laws: list[str]) -> list[d
     return out
 
 
-def _notes(conditions: LandingConditions, gears: list[GearGroup], has_nose: bool, spin: bool) -> list[str]:
+def _notes(conditions: LandingConditions, gears: list[GearGroup], has_nose: bool, spin: bool,
+           hold: str | None = None) -> list[str]:
+    control = (f"the pilot's attitude hold on {hold} ([attitude_hold]) holds the touchdown attitude through the "
+               "impact" if hold else "with no pitch control: the airframe pitches freely under the gear reactions")
     notes = [f"Sink speed {conditions.sink:g} m/s with lift = {conditions.lift:g} x weight (25.473(a)(2), (b)); "
-             "every condition and law is one drop of the model, with no pitch control: the airframe pitches freely "
-             "under the gear reactions."]
+             f"every condition and law is one drop of the model; {control}."]
     if has_nose:
         nose = ", ".join(g.label for g in gears if g.nose)
         notes.append(f"Nose gear: {nose} (the tires furthest forward); the other gears are main gears. In the "
@@ -381,8 +405,13 @@ def _notes(conditions: LandingConditions, gears: list[GearGroup], has_nose: bool
 
 def write_landing_loads(out: Path, loads: LandingLoads) -> None:
     """Write ``loads`` into ``out``: loads.csv, sizing.csv, summary.md and summary.json, the figure and its CSV,
-    each run's gear histories."""
+    each run's gear histories; with a tuning (``loads.tuned``) its gains.toml."""
+    from .droptest import _write_gains
+
     with atomic_output_dir(out) as tmp:
+        if loads.tuned is not None:
+            _write_gains(tmp / "gains.toml", loads.tuned, loads.model, "landing-loads", loads.tune_budget,
+                         f"over the landing conditions of {Path(loads.conditions.source).name}")
         write_csv(tmp / "loads.csv", LOAD_COLUMNS, [[r[k] for k in LOAD_COLUMNS] for r in loads.rows])
         write_csv(tmp / "sizing.csv", SIZING_COLUMNS, [[r[k] for k in SIZING_COLUMNS] for r in loads.sizing])
         _loads_figure(loads, tmp)
@@ -394,7 +423,8 @@ def write_landing_loads(out: Path, loads: LandingLoads) -> None:
             write_csv(tmp / "histories" / f"{condition}_{law.replace(':', '_')}.csv", names, np.column_stack(cols))
         (tmp / "summary.md").write_text(_summary(loads))
         write_json(tmp / "summary.json", {"conditions_file": loads.conditions.source, "attitudes_deg": loads.attitudes,
-                                          "rows": loads.rows, "sizing": loads.sizing, "notes": loads.notes})
+                                          "rows": loads.rows, "sizing": loads.sizing, "notes": loads.notes,
+                                          "tuned_fitness": None if loads.tuned is None else loads.tuned.fitness})
 
 
 def _history(loads: LandingLoads, condition: str, law: str, result) -> tuple[list[str], list]:
@@ -429,6 +459,12 @@ def _summary(loads: LandingLoads) -> str:
             f"Parameters: {markdown_code(display_path(loads.params_source))}; conditions: "
             f"{markdown_code(display_path(c.source))}; laws: {', '.join(markdown_code(w) for w in loads.laws)}.", "",
             "![landing loads](landing_loads.png)", ""]
+    if loads.tuned is not None:
+        b = loads.tune_budget
+        text += [f"The force-tracking law's gains were tuned by PSO ({b['particles']} x {b['iterations']}, seed "
+                 f"{b['seed']}) over every condition's drop at once (efficiency, peak strut force and occupant peak "
+                 f"acceleration averaged over them, sim/drop_tuning.py): J = {loads.tuned.fitness:.4f}; "
+                 "`gains.toml` holds them.", ""]
     if loads.spin:
         text += ["![spin-up](spin_up.png)", ""]
     text += ["## Conditions", "",

@@ -267,3 +267,25 @@ def test_a_spin_up_table_for_a_gear_the_model_lacks_is_refused(tmp_path):
     with pytest.raises(LandingConditionsError, match=r"\[spin_up.\"nose\"\] model 'droprig' has no gear 'nose' "
                                                      r"\(its gears: \['main'\]\)"):
         mrgear.load_model("droprig").landing_loads(path)
+
+
+# ------------------------------------------------------------------ re-tuning over the conditions
+
+def test_the_force_tracking_law_is_tuned_over_every_condition_at_once(tmp_path):
+    """--tune runs one PSO whose fitness averages every condition's drop; the tuned law then runs the conditions,
+    and its gains file reads back as gains."""
+    from mrgear.sim.gains import load_gains
+
+    rig = mrgear.load_model("droprig_mr")
+    budget = {"particles": 4, "iterations": 2, "seed": 3}
+    loads = rig.landing_loads_report(tmp_path / "ll", conditions=PARAMS_DIR / "droprig.landing.toml",
+                                     controllers=["passive", "force-tracking"], duration=0.4, tune=budget)
+    assert loads.tuned is not None and np.isfinite(loads.tuned.fitness) and loads.tune_budget == budget
+    tuned = load_gains(tmp_path / "ll" / "gains.toml", rig.numeric)
+    assert "tuned by PSO (4 x 2, seed 3)" in (tmp_path / "ll" / "summary.md").read_text()
+    read = tuned.laws["force-tracking"]
+    assert read.law_wide["stroke_fraction"] == pytest.approx(loads.tuned.gains.law_wide["stroke_fraction"], rel=1e-12)
+    for force, values in loads.tuned.gains.per_force.items():
+        assert read.per_force[force] == pytest.approx(values, rel=1e-12)
+    with pytest.raises(mrgear.MrgearError, match="the force-tracking law cannot run on model 'droprig'"):
+        mrgear.load_model("droprig").landing_loads(controllers=["passive"], duration=0.4, tune=budget)

@@ -5,13 +5,14 @@ from __future__ import annotations
 from pathlib import Path
 
 from .options import RESULTS, add_model_args, load, name_list, positive_float
-from .touchdown import LAWS_HELP, _drop_laws
+from .touchdown import LAWS_HELP, _drop_laws, _tune_args, _tune_budget
 
 
 def cmd_landing_loads(args) -> None:
     model = load(args)
     loads = model.landing_loads_report(args.out, args.conditions, _drop_laws(args, model.numeric),
-                                       spin_up=args.spin_up, duration=args.duration, dt=args.dt)
+                                       spin_up=args.spin_up, duration=args.duration, dt=args.dt,
+                                       tune=_tune_budget(args))
     for s in loads.sizing:
         drag = "" if s["drag_N"] is None else (f", drag {s['drag_N'] / 1e3:.1f} kN in {s['drag_condition']} "
                                                f"({s['drag_from']})")
@@ -43,6 +44,7 @@ def register(sub) -> None:
                         "the 25 %% rule")
     p.add_argument("--duration", type=positive_float, default=1.0, help="seconds per drop (default: %(default)s)")
     p.add_argument("--dt", type=positive_float, default=DEFAULT_DT, help="integrator step, s (default: %(default)s)")
+    _tune_args(p, "every condition's drop at once")
     p.add_argument("--out", type=Path, default=RESULTS / "landing-loads",
                    help="output directory (default: %(default)s)")
     p.set_defaults(func=cmd_landing_loads)
