@@ -143,3 +143,24 @@ def test_bad_input_on_the_hold_is_one_line(rig, tmp_path):
     no_hold = mrgear.load_model("droprig")
     with pytest.raises(MrgearError, match="has no attitude hold"):
         no_hold.touchdown(sink=1.0, nose_up=0.0, derotation_time=0.1, duration=0.2)
+
+
+@pytest.mark.slow  # two jet models' kernels
+@pytest.mark.parametrize("model_name, law", [("aircraft10_oleo", "passive"), ("aircraft10_touchdown", "force-tracking")])
+def test_the_jet_lands_and_stays_down_when_the_nose_comes_down(model_name, law):
+    """The level landing the issue asks for: 3.05 m/s, 6 deg nose up, lift equal to weight at touchdown; the pilot
+    lowers the nose from touchdown at 10 deg/s and the lift follows the attitude (zero lift at 2 deg nose down).
+    No tire leaves the ground for more than 0.1 s, no strut bottoms (the passive one sized by its metering pins),
+    the pitch stays between the touchdown attitude and level (less the nose strut's stroke), and the energy
+    balance closes with friction and the recoil orifices counted as dissipated."""
+    model = mrgear.load_model(model_name)
+    [run] = model.touchdown(3.05, 6.0, controllers=[law], duration=3.0, derotation_time=0.0, derotation_rate=10.0,
+                            zero_lift_attitude=-2.0)
+    summary = run.summary()
+    assert max(v["airborne_s"] for v in run.tires_off_ground().values()) < 0.1  # s, of 3 s (0.06 s and 0.02 s)
+    assert not summary["bottomed"]
+    setup = run.drop
+    sense = np.sign(D.nose_up_pitch(setup, 1.0))
+    nose_up = np.degrees(sense * run[setup.model.hold_on])
+    assert nose_up.max() <= 6.0 + 1e-9 and nose_up.min() > -1.2  # deg: the nose strut compresses 0.2 m on 9.7 m
+    assert summary["energy_balance_rel_err"] < 1e-4
