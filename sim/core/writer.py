@@ -197,33 +197,34 @@ def _power(st: Structure) -> list[str]:
     # dampers and elements that end on it: (-B_g^T q + K_gg xg - B_gd^T qd + C_gg xg' + S_g^T F) . xg'
     ext = [f"PV[{off['Qg'] + k}] * v{r}" for k, r in enumerate(st.Qg.rows)]
     ext += [f"lift * PV[{off['Ql'] + k}] * v{r}" for k, r in enumerate(st.Ql.rows)]
-    ground: dict[int, list[str]] = {}
-    for k, (r, c) in enumerate(zip(st.Bg.rows, st.Bg.cols)):
-        ground.setdefault(c, []).append(f"-PV[{off['Bg'] + k}] * q{r}")
-    for k, (r, c) in enumerate(zip(st.Kgg.rows, st.Kgg.cols)):
-        ground.setdefault(r, []).append(f"PV[{off['Kgg'] + k}] * g{c}")
-    for k, (r, c) in enumerate(zip(st.Bgd.rows, st.Bgd.cols)):
-        ground.setdefault(c, []).append(f"-PV[{off['Bgd'] + k}] * v{r}")
-    for k, (r, c) in enumerate(zip(st.Cgg.rows, st.Cgg.cols)):
-        ground.setdefault(r, []).append(f"PV[{off['Cgg'] + k}] * gv{c}")
+    ground = _input_forces(st, off, ("Bg", "Kgg", "Bgd", "Cgg"), "g", "gv")
     for k, (r, c) in enumerate(zip(st.Sg.rows, st.Sg.cols)):
         ground.setdefault(c, []).append(f"PV[{lay['Sg'] + k}] * F{r}")
     ext += [f"({_sum(ts)}) * gv{j}" for j, ts in sorted(ground.items())]
     # the held reference does work on the hold's spring and damper in the same way
-    held: dict[int, list[str]] = {}
-    for k, (r, c) in enumerate(zip(st.Bh.rows, st.Bh.cols)):
-        held.setdefault(c, []).append(f"-PV[{off['Bh'] + k}] * q{r}")
-    for k, (r, c) in enumerate(zip(st.Khh.rows, st.Khh.cols)):
-        held.setdefault(r, []).append(f"PV[{off['Khh'] + k}] * h{c}")
-    for k, (r, c) in enumerate(zip(st.Bhd.rows, st.Bhd.cols)):
-        held.setdefault(c, []).append(f"-PV[{off['Bhd'] + k}] * v{r}")
-    for k, (r, c) in enumerate(zip(st.Chh.rows, st.Chh.cols)):
-        held.setdefault(r, []).append(f"PV[{off['Chh'] + k}] * hv{c}")
+    held = _input_forces(st, off, ("Bh", "Khh", "Bhd", "Chh"), "h", "hv")
     ext += [f"({_sum(ts)}) * hv{j}" for j, ts in sorted(held.items())]
     lines.append(f"    dx[{d0 + 1}] = {_sum(ext)}")
     for e in range(nf):
         lines.append(f"    dx[{d0 + 2 + e}] = F{e} * sd{e}")
     return lines
+
+
+def _input_forces(st: Structure, off: dict[str, int], keys: tuple[str, str, str, str], value: str, rate: str
+                  ) -> dict[int, list[str]]:
+    """Per prescribed input j, the terms of the force its springs and dampers take, ``-B^T q + K_jj x - B_d^T qd +
+    C_jj x'`` (``keys``: the patterns of B, K_jj, B_d and C_jj; ``value``, ``rate``: the inputs' local names)."""
+    b, kk, bd, cc = (getattr(st, key) for key in keys)
+    out: dict[int, list[str]] = {}
+    for k, (r, c) in enumerate(zip(b.rows, b.cols)):
+        out.setdefault(c, []).append(f"-PV[{off[keys[0]] + k}] * q{r}")
+    for k, (r, c) in enumerate(zip(kk.rows, kk.cols)):
+        out.setdefault(r, []).append(f"PV[{off[keys[1]] + k}] * {value}{c}")
+    for k, (r, c) in enumerate(zip(bd.rows, bd.cols)):
+        out.setdefault(c, []).append(f"-PV[{off[keys[2]] + k}] * v{r}")
+    for k, (r, c) in enumerate(zip(cc.rows, cc.cols)):
+        out.setdefault(r, []).append(f"PV[{off[keys[3]] + k}] * {rate}{c}")
+    return out
 
 
 def _tops(st: Structure) -> list[str]:
