@@ -57,16 +57,37 @@ PLATFORM = "linux64"
 STATE_NOMINAL = 0.01
 #: the temporary directory of a build, beside the FMU: .mrgear-fmu-<pid>-<random>
 TEMP_PREFIX = ".mrgear-fmu-"
-#: The event indicators of each kind of force element, in the order sim/c/mrgear_fmi2.c fills them
-#: (``element``): a tire's contact (penetration c) and push (k c + c_t c'), a strut's extension and
-#: compression stops (c, c - c_max), an oleo's direction of flow (c'), an MR valve's signs of
-#: x' - y' and of z (the Bouc-Wen |x' - y'| and |z|^(n-1) z).
+#: The event indicators every force element of a kind has, in the order sim/c/mrgear_fmi2.c fills them
+#: (``element``): a tire's contact (penetration c) and push (P_el(c) (1 - psi w(c')) + c_t c'), a strut's
+#: extension and compression stops (c, c - c_max), an oleo's direction of flow (c': the orifice's c'|c'|
+#: and, with a recoil orifice, which orifice), an MR valve's signs of x' - y' and of z (the Bouc-Wen
+#: |x' - y'| and |z|^(n-1) z).  :func:`element_events` adds those of the terms a parameter file switches on.
 EVENT_INDICATORS = {
     "tire": ("contact", "push"),
     "oleo": ("extension_stop", "compression_stop", "flow"),
     "mr_strut": ("extension_stop", "compression_stop", "bouc_wen_rate", "bouc_wen_z"),
     "mr_damper": ("bouc_wen_rate", "bouc_wen_z"),
 }
+
+
+def element_events(kind: str, element) -> tuple[str, ...]:
+    """The event indicators of one force element (``element``: its sim.force_elements parameters, or None).
+
+    Besides :data:`EVENT_INDICATORS`: a tire with a loss factor, the sign of its rate c' (loading or
+    unloading); a tire's force table, each interior point (c - d_k; beyond the last the last slope
+    goes on); a metering pin, each point of its table (c - c_k: the pin's area is held at its end
+    values outside it), as sim.reference's switches() has them.  A recoil orifice switches on the
+    oleo's flow indicator.
+    """
+    out = EVENT_INDICATORS[kind]
+    if kind == "tire":
+        if element.loss_factor != 0.0:
+            out += ("unloading",)
+        if element.force_table is not None:
+            out += tuple(f"table_point_{k}" for k in range(1, len(element.force_table.deflection) - 1))
+    elif kind == "oleo" and element.metering_pin is not None:
+        out += tuple(f"pin_point_{k}" for k in range(len(element.metering_pin.stroke)))
+    return out
 
 
 class FMUError(MrgearError):
@@ -99,6 +120,7 @@ class SimLayout:
     valve_keys : the Bouc-Wen parameter names in row order
     valve_units, element_units : parameter key -> unit
     columns : the derived columns C_H, LINEAR, VALVE, SCALE
+    tables : table name -> (x column, y column) of each table an element may have (force_table, metering_pin)
     """
 
     defines: dict[str, int]
@@ -108,6 +130,7 @@ class SimLayout:
     valve_units: dict[str, str]
     element_units: dict[str, str]
     columns: dict[str, int]
+    tables: dict[str, tuple[str, str]]
 
 
 def sim_layout() -> SimLayout:
@@ -120,7 +143,12 @@ def sim_layout() -> SimLayout:
     rows = {"KIND_MR_DAMPER": fe.MR_DAMPER, "KIND_TIRE": fe.TIRE, "KIND_OLEO": fe.OLEO, "KIND_MR_STRUT": fe.MR_STRUT,
             "R_KIND": fe.KIND, "R_TK": fe.T_K, "R_TC": fe.T_C, "R_AREA": fe.AREA, "R_P0": fe.P0, "R_V0": fe.V0,
             "R_NPOLY": fe.N_POLY, "R_CMAX": fe.C_MAX, "R_KSTOP": fe.K_STOP, "R_CH": fe.C_H, "R_LINEAR": fe.LINEAR,
-            "R_VALVE": fe.VALVE, "R_SCALE": fe.SCALE, "ROW": fe.ROW_LENGTH}
+            "R_VALVE": fe.VALVE, "R_SCALE": fe.SCALE, "ROW": fe.ROW_LENGTH,
+            "R_TLAW": fe.T_LAW, "R_TLOSS": fe.T_LOSS, "R_TVH": fe.T_VH, "R_SH_A": fe.T_SH_A, "R_SH_W": fe.T_SH_W,
+            "R_SH_CZ": fe.T_SH_CZ, "R_PATM": fe.P_ATM, "R_FFRIC": fe.F_FRIC, "R_VFRIC": fe.V_FRIC, "R_CPIN": fe.C_PIN,
+            "R_AORIFICE": fe.A_ORIFICE, "R_RECOIL": fe.RECOIL, "R_CREC": fe.C_REC, "R_TABN": fe.TAB_N,
+            "R_TABX": fe.TAB_X, "R_TABY": fe.TAB_Y, "TIRE_LINEAR": fe.TIRE_LINEAR, "TIRE_TABLE": fe.TIRE_TABLE,
+            "TIRE_SMILEY_HORNE": fe.TIRE_SMILEY_HORNE}
     valve = {"BW_K1": bw.K1, "BW_K0": bw.K0, "BW_C0A": bw.C0A, "BW_C0B": bw.C0B, "BW_C1A": bw.C1A, "BW_C1B": bw.C1B,
              "BW_A": bw.A_, "BW_ALPHA_A": bw.ALPHA_A, "BW_ALPHA_B": bw.ALPHA_B, "BW_GAMMA": bw.GAMMA,
              "BW_BETA": bw.BETA, "BW_ETA": bw.ETA, "BW_N": bw.N_, "BW_X0": bw.X0}
@@ -128,10 +156,11 @@ def sim_layout() -> SimLayout:
     order = [valve.get(f"BW_{k.upper()}") for k in keys]
     if order != list(range(len(keys))):
         raise FMUError(f"sim/: the Bouc-Wen parameter order {keys} no longer matches its indices {order}")
-    row_columns = {kind: tuple((c, key) for c, key in columns if key not in NOT_IN_C)
-                   for kind, columns in fe.ROW_COLUMNS.items()}
-    return SimLayout(rows | valve, dict(fe.KIND_CODES), row_columns, keys, dict(valve_units),
-                     dict(fe.UNITS), {"C_H": fe.C_H, "LINEAR": fe.LINEAR, "VALVE": fe.VALVE, "SCALE": fe.SCALE})
+    tables = {table: columns for kind in fe.TABLES.values() for table, columns in kind.items()
+              if table != "smiley_horne"}
+    return SimLayout(rows | valve, dict(fe.KIND_CODES), dict(fe.ROW_COLUMNS), keys, dict(valve_units),
+                     dict(fe.UNITS), {"C_H": fe.C_H, "LINEAR": fe.LINEAR, "VALVE": fe.VALVE, "SCALE": fe.SCALE},
+                     tables)
 
 
 def drop_start_values(params, desc, case) -> dict[str, float]:
@@ -176,62 +205,85 @@ def _state_start_values(st, x0) -> dict[str, float]:
 
 # ------------------------------------------------------------------ the variables
 
-#: element parameters (issue 21: tire curves and hysteresis, strut friction, atmosphere, hydraulic area,
-#: recoil orifice, metering pin) the C runtime does not implement: an FMU is built only while they keep
-#: their defaults (no term), and they are not FMU parameters
-NOT_IN_C = {"loss_factor", "hysteresis_velocity", "force_table", "smiley_horne", "atmospheric_pressure",
-            "friction_force", "friction_velocity", "hydraulic_area", "recoil_orifice_area", "recoil_area",
-            "recoil_discharge_coefficient", "metering_pin"}
-#: of those, the ones that only shape a term another key switches on
-_FOLLOWS = {"hysteresis_velocity", "friction_velocity", "recoil_area", "recoil_discharge_coefficient"}
+def _switched_off(key: str, element) -> bool:
+    """Whether parameter ``key`` of ``element`` shapes a term its parameter file does not switch on.
+
+    A tire's loss factor (and its velocity) while it is 0, a linear stiffness beside a curve, and
+    the optional areas and coefficients left at None (hydraulic_area is then the piston area, the
+    recoil's the compression orifice's) are not FMU parameters: a term that switches sets the
+    FMU's event indicators, so whether it is there is fixed when the FMU is built.
+    """
+    if key in ("loss_factor", "hysteresis_velocity"):
+        return element.loss_factor == 0.0
+    if key == "stiffness":
+        return element.force_table is not None or element.smiley_horne is not None
+    return getattr(element, key) is None
+
+
+def _element_parameters(name: str, kind: str, element, layout: SimLayout) -> list[tuple[str, float, str, str]]:
+    """(FMU name, value, unit, description) of a touchdown element's parameters (sim.force_elements' dataclasses).
+
+    A table (a tire's force_table, a metering pin) becomes one parameter per column and point,
+    ``element_<name>_<table>_<column>_<k>`` (k from 0; the number of points is fixed when the FMU
+    is built), a Smiley-Horne curve ``element_<name>_smiley_horne_<key>``.
+    """
+    out = []
+    for f in fields(element):
+        value = getattr(element, f.name)
+        if _switched_off(f.name, element):
+            continue
+        if f.name == "valve":
+            out += [(f"element_{name}_valve_{key}", getattr(value, key), layout.valve_units[key],
+                     f"MR valve of '{name}': {key}") for key in layout.valve_keys]
+        elif f.name == "gas_law":
+            out.append((f"element_{name}_linear_gas", 1.0 if value == "linear" else 0.0, "1",
+                        f"'{name}': 1 for the linear gas law, 0 polytropic"))
+        elif f.name in layout.tables:
+            for column in layout.tables[f.name]:
+                unit = layout.element_units[f"{f.name}_{column}"]
+                out += [(f"element_{name}_{f.name}_{column}_{k}", float(v), unit,
+                         f"'{name}' ({kind}): {f.name} {column}, point {k}")
+                        for k, v in enumerate(getattr(value, column))]
+        elif f.name == "smiley_horne":
+            out += [(f"element_{name}_smiley_horne_{g.name}", float(getattr(value, g.name)),
+                     layout.element_units[f"smiley_horne_{g.name}"], f"'{name}' ({kind}): Smiley-Horne {g.name}")
+                    for g in fields(value)]
+        else:
+            out.append((f"element_{name}_{f.name}", float(value), layout.element_units[f.name],
+                        f"'{name}' ({kind}): {f.name}"))
+    return out
+
+
+def _parameters_by_element(params, desc, layout: SimLayout) -> dict[str, list[tuple[str, float, str, str]]]:
+    """Force element name -> (FMU name, value, unit, description) of each parameter its law reads."""
+    out: dict[str, list] = {f.name: [] for f in desc.forces}
+    dampers = [f.name for f in desc.forces if f.kind == "mr_damper"]
+    valve = [(f"mr_damper_{key}", getattr(params.damper, key), layout.valve_units[key], f"MR damper (eqs 1-6): {key}")
+             for key in layout.valve_keys] if dampers else []
+    for f, scale in zip(desc.forces, params.force_scaling):
+        if f.kind == "mr_damper":
+            out[f.name] = valve + [(f"gear_force_scaling_{f.name}", float(scale), "1", f"force scaling of '{f.name}'")]
+        else:
+            out[f.name] = _element_parameters(f.name, f.kind, params.elements[f.name], layout)
+    return out
 
 
 def sim_element_parameters(params, desc, layout: SimLayout) -> list[tuple[str, float, str, str]]:
     """(FMU name, value, unit, description) of every force element parameter: what it reads of
     sim.parameters' structures (the damper table, the per-element dataclasses, the force scaling)."""
-    out = []
-    kinds = {f.name: f.kind for f in desc.forces}
-    if any(k == "mr_damper" for k in kinds.values()):
-        for key in layout.valve_keys:
-            out.append((f"mr_damper_{key}", getattr(params.damper, key), layout.valve_units[key],
-                        f"MR damper (eqs 1-6): {key}"))
-        for name, scale in zip([f.name for f in desc.forces], params.force_scaling):
-            if kinds[name] == "mr_damper":
-                out.append((f"gear_force_scaling_{name}", float(scale), "1", f"force scaling of '{name}'"))
-    for name, kind in kinds.items():
-        if kind == "mr_damper":
-            continue
-        element = params.elements[name]
-        for f in fields(element):
-            value = getattr(element, f.name)
-            if f.name in NOT_IN_C:
-                if f.name not in _FOLLOWS and value != f.default:
-                    raise FMUError(f"{params.source}: [element.{name}] {f.name} = {value!r}: the FMU runtime "
-                                   "(sim/c/mrgear_fmi2.c) does not implement it yet; export the element without it")
-                continue
-            if f.name == "valve":
-                for key in layout.valve_keys:
-                    out.append((f"element_{name}_valve_{key}", getattr(value, key), layout.valve_units[key],
-                                f"MR valve of '{name}': {key}"))
-            elif f.name == "gas_law":
-                out.append((f"element_{name}_linear_gas", 1.0 if value == "linear" else 0.0, "1",
-                            f"'{name}': 1 for the linear gas law, 0 polytropic"))
-            else:
-                out.append((f"element_{name}_{f.name}", float(value), layout.element_units[f.name],
-                            f"'{name}' ({kind}): {f.name}"))
+    seen, out = set(), []
+    for rows in _parameters_by_element(params, desc, layout).values():
+        for row in rows:
+            if row[0] not in seen:  # the ride dampers share the mr_damper_ table
+                seen.add(row[0])
+                out.append(row)
     return out
 
 
 def element_parameter_names(desc, params, layout: SimLayout | None = None) -> dict[str, list[str]]:
     """Force element name -> the FMU parameters its law reads."""
-    layout = layout or sim_layout()
-    out: dict[str, list[str]] = {f.name: [] for f in desc.forces}
-    for name, *_ in sim_element_parameters(params, desc, layout):
-        for f in desc.forces:
-            if name.startswith(f"element_{f.name}_") or name == f"gear_force_scaling_{f.name}" or (
-                    f.kind == "mr_damper" and name.startswith("mr_damper_")):
-                out[f.name].append(name)
-    return out
+    by_element = _parameters_by_element(params, desc, layout or sim_layout())
+    return {name: [row[0] for row in rows] for name, rows in by_element.items()}
 
 
 def _unit(text: str) -> str:
@@ -293,13 +345,23 @@ def variables(params, desc) -> tuple[list[Variable], dict[str, int]]:
     return out, layout
 
 
-def event_offsets(desc) -> tuple[list[int], int]:
+def event_offsets(desc, params) -> tuple[list[int], int]:
     """Each force element's first event indicator, and their number."""
     offsets, n = [], 0
     for f in desc.forces:
         offsets.append(n)
-        n += len(EVENT_INDICATORS[f.kind])
+        n += len(element_events(f.kind, params.elements.get(f.name)))
     return offsets, n
+
+
+def _local_events(desc, params) -> tuple[list[int], list[int]]:
+    """Each force element's indicator of unloading and its first table point, counted from its first one (-1: none)."""
+    unload, table = [], []
+    for f in desc.forces:
+        names = element_events(f.kind, params.elements.get(f.name))
+        unload.append(names.index("unloading") if "unloading" in names else -1)
+        table.append(next((k for k, n in enumerate(names) if n.startswith(("table_point_", "pin_point_"))), -1))
+    return unload, table
 
 
 # ------------------------------------------------------------------ C sources
@@ -311,17 +373,20 @@ def _rows_function(desc, vr: dict[str, int], layout: SimLayout) -> str:
              f"    for (i = 0; i < {max(len(desc.forces), 1)}; i++) for (j = 0; j < ROW; j++) rows[i][j] = 0.0;"]
     for i, f in enumerate(desc.forces):
         e = lambda key: f"r[{vr[f'element_{f.name}_{key}']}]"
+        given = lambda key: f"element_{f.name}_{key}" in vr
+        put = lambda column, value: lines.append(f"    rows[{i}][{column}] = {value};")
         lines.append(f"    rows[{i}][R_KIND] = {layout.kind_codes[f.kind]};  /* element {i}: {f.kind} */")
-        lines += [f"    rows[{i}][{column}] = {e(key)};" for column, key in layout.row_columns[f.kind]]
+        lines += [f"    rows[{i}][{column}] = {e(key)};" for column, key in layout.row_columns[f.kind] if given(key)]
         if f.kind == "mr_damper":
             lines += [f"    rows[{i}][{col['VALVE'] + k}] = r[{vr['mr_damper_' + key]}];"
                       for k, key in enumerate(layout.valve_keys)]
             lines.append(f"    rows[{i}][{col['SCALE']}] = r[{vr['gear_force_scaling_' + f.name]}];")
         elif f.kind in ("oleo", "mr_strut"):
             lines.append(f"    rows[{i}][{col['LINEAR']}] = {e('linear_gas')};")
-        if f.kind == "oleo":
-            lines.append(f"    rows[{i}][{col['C_H']}] = {e('oil_density')} * pow({e('piston_area')}, 3) / (2.0 * "
-                         f"pow({e('discharge_coefficient')}, 2) * pow({e('orifice_area')}, 2));")
+        if f.kind == "tire":
+            _tire_row(put, e, given, layout)
+        elif f.kind == "oleo":
+            _oleo_row(put, e, given, layout)
         elif f.kind == "mr_strut":
             lines += [f"    rows[{i}][{col['VALVE'] + k}] = {e('valve_' + key)};"
                       for k, key in enumerate(layout.valve_keys)]
@@ -329,7 +394,51 @@ def _rows_function(desc, vr: dict[str, int], layout: SimLayout) -> str:
     return "\n".join(lines) + "\n"
 
 
-def model_header(model, desc, vars_: list[Variable], layout: dict[str, int], guid: str, cosim: bool) -> str:
+def _table_row(put, e, given, table: str, layout: SimLayout) -> None:
+    """A table's columns in the row (sim.force_elements._put_table): TAB_N points, then x and y."""
+    x, y = layout.tables[table]
+    n = 0
+    while given(f"{table}_{x}_{n}"):
+        n += 1
+    put("R_TABN", n)
+    for k in range(n):
+        put(f"R_TABX + {k}", e(f"{table}_{x}_{k}"))
+        put(f"R_TABY + {k}", e(f"{table}_{y}_{k}"))
+
+
+def _tire_row(put, e, given, layout: SimLayout) -> None:
+    """A tire's elastic curve (sim.force_elements.element_row): linear, a table or Smiley-Horne's."""
+    if given("force_table_deflection_0"):
+        put("R_TLAW", "TIRE_TABLE")
+        _table_row(put, e, given, "force_table", layout)
+    elif given("smiley_horne_section_width"):
+        sh = lambda key: e(f"smiley_horne_{key}")
+        put("R_TLAW", "TIRE_SMILEY_HORNE")  # the coefficient 2.4 (p + 0.08 p_r) w sqrt(w D) (SmileyHorneTire)
+        put("R_SH_A", f"2.4 * ({sh('pressure')} + 0.08 * {sh('rated_pressure')}) * {sh('section_width')} * "
+                      f"sqrt({sh('section_width')} * {sh('diameter')})")
+        put("R_SH_W", sh("section_width"))
+        put("R_SH_CZ", sh("vertical_force_coefficient"))
+    else:
+        put("R_TLAW", "TIRE_LINEAR")
+
+
+def _oleo_row(put, e, given, layout: SimLayout) -> None:
+    """An oleo's orifice coefficients (sim.force_elements.OleoParams): compression, with a pin, and recoil."""
+    hydraulic = e("hydraulic_area") if given("hydraulic_area") else e("piston_area")
+    rho, cd = e("oil_density"), e("discharge_coefficient")
+    put("R_CH", f"{rho} * pow({hydraulic}, 3) / (2.0 * pow({cd}, 2) * pow({e('orifice_area')}, 2))")
+    put("R_CPIN", f"{rho} * pow({hydraulic}, 3) / (2.0 * pow({cd}, 2))")
+    put("R_AORIFICE", e("orifice_area"))
+    if given("recoil_orifice_area"):
+        area = e("recoil_area") if given("recoil_area") else hydraulic
+        cd_r = e("recoil_discharge_coefficient") if given("recoil_discharge_coefficient") else cd
+        put("R_RECOIL", 1)
+        put("R_CREC", f"{rho} * pow({area}, 3) / (2.0 * pow({cd_r}, 2) * pow({e('recoil_orifice_area')}, 2))")
+    if given("metering_pin_stroke_0"):
+        _table_row(put, e, given, "metering_pin", layout)
+
+
+def model_header(model, desc, params, vars_: list[Variable], layout: dict[str, int], guid: str, cosim: bool) -> str:
     """The text of sources/model.h (see the module docstring) for the variables of :func:`variables`."""
     from mrgear.derive.ccode import c_comment, matrices_function
 
@@ -337,7 +446,8 @@ def model_header(model, desc, vars_: list[Variable], layout: dict[str, int], gui
     vr = {v.name: k for k, v in enumerate(vars_)}
     mr = [f.name for f in desc.forces if f.kind in MR_KINDS]
     mr_index = [mr.index(f.name) if f.name in mr else -1 for f in desc.forces]
-    offsets, n_events = event_offsets(desc)
+    offsets, n_events = event_offsets(desc, params)
+    unload, table = _local_events(desc, params)
     starts = ", ".join(repr(float(v.start or 0.0)) for v in vars_)
     one = max(len(desc.forces), 1)
     lines = [c_comment(f"{desc.name}: generated by mrgear fmu from {desc.source.name}; do not edit."),
@@ -348,7 +458,9 @@ def model_header(model, desc, vars_: list[Variable], layout: dict[str, int], gui
     lines += [f"#define {name} {value}" for name, value in sim.defines.items()]
     lines += [f"static const double START_VALUES[N_REAL] = {{{starts}}};",
               f"static const int MR_INDEX[{one}] = {{{', '.join(map(str, mr_index)) or '0'}}};",
-              f"static const int EV_OFFSET[{one}] = {{{', '.join(map(str, offsets)) or '0'}}};", ""]
+              f"static const int EV_OFFSET[{one}] = {{{', '.join(map(str, offsets)) or '0'}}};",
+              f"static const int EV_UNLOAD[{one}] = {{{', '.join(map(str, unload)) or '0'}}};",
+              f"static const int EV_TABLE[{one}] = {{{', '.join(map(str, table)) or '0'}}};", ""]
     return "\n".join(lines) + "\n" + matrices_function(model, vr) + "\n" + _rows_function(desc, vr, sim)
 
 
@@ -481,7 +593,7 @@ def _write(params, desc, model, digest: str, cosim: bool, out: Path, headers: Pa
             v.start = starts[v.name]
     # The GUID is a hash of everything the FMU is: its description and sources with a placeholder GUID.
     placeholder = "{00000000-0000-0000-0000-000000000000}"
-    header = model_header(model, desc, vars_, layout, placeholder, cosim)
+    header = model_header(model, desc, params, vars_, layout, placeholder, cosim)
     xml = model_description(desc, model, params, vars_, placeholder, digest, cosim)
     content = hashlib.sha256(xml + header.encode() + RUNTIME.read_bytes()).hexdigest()
     guid = "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, f"mrgear-fmu:{content}")) + "}"

@@ -189,7 +189,7 @@ def model_description(desc, model, params, vars_, guid: str, source_hash: str, c
     """The bytes of modelDescription.xml for the variables of :func:`analysis.fmu.variables`."""
     from .fmu import RUNTIME, STATE_NOMINAL, event_offsets
 
-    _, n_events = event_offsets(desc)
+    _, n_events = event_offsets(desc, params)
     root = ET.Element("fmiModelDescription", {
         "fmiVersion": "2.0", "modelName": desc.name, "guid": guid,
         "description": xml_text(f"{desc.title} (source {desc.source.name}, hash {source_hash}, SymPy {sp.__version__})"),

@@ -112,6 +112,10 @@ static D abspow(D a, double n) {
 }
 /* a^n for a > 0 */
 static D powr(D a, double n) { double p = pow(a.v, n); return dual(p, a.v != 0.0 ? n * p / a.v * a.d : 0.0); }
+/* a / k for a constant k (the same rounding as the core's division) */
+static D divc(D a, double k) { return dual(a.v / k, a.d / k); }
+static D tanh_d(D a) { double t = tanh(a.v); return dual(t, (1.0 - t * t) * a.d); }
+static D expm1_d(D a) { return dual(expm1(a.v), exp(a.v) * a.d); }
 
 /* ---------------------------------------------------------------- matrices */
 /* Gauss-Jordan inverse of the (positive definite) mass matrix; returns 0 if singular. */
@@ -175,12 +179,13 @@ static void bouc_wen(int free_modes, D x, D xd, D y, D z, D u, const double *p, 
     *force = add(mul(c1, ydot), scl(p[BW_K1], sub(x, cst(p[BW_X0]))));
 }
 
-/* Gas spring and end stops of a strut at compression c: P_gas + P_stop; indicators c, c - c_max. */
+/* Gas spring and end stops of a strut at compression c: P_gas - p_atm A + P_stop; indicators c, c - c_max. */
 static D gas_and_stops(int free_modes, const double *row, D c, int *mode, double *ev) {
     double area = row[R_AREA], preload = row[R_P0] * area, n = row[R_NPOLY], v0 = row[R_V0];
     D gas, stop = cst(0.0);
-    if (row[R_LINEAR] != 0.0) gas = add(cst(preload), scl(preload * n * area / v0, c));
+    if (row[R_LINEAR] != 0.0) gas = add(cst(preload), scl(n * preload * area / v0, c));
     else gas = scl(preload, powr(dvd(cst(v0), sub(cst(v0), scl(area, c))), n));
+    if (row[R_PATM] != 0.0) gas = sub(gas, cst(row[R_PATM] * area));   /* the atmosphere outside the piston */
     sw(free_modes, &mode[0], &ev[0], c.v);                 /* positive: off the extension stop */
     sw(free_modes, &mode[1], &ev[1], c.v - row[R_CMAX]);   /* positive: on the compression stop */
     if (mode[1]) stop = scl(row[R_KSTOP], sub(c, cst(row[R_CMAX])));
@@ -188,18 +193,99 @@ static D gas_and_stops(int free_modes, const double *row, D c, int *mode, double
     return add(gas, stop);
 }
 
+/* Seal and bearing friction F_fric tanh(c' / v_f) (sim/force_elements.strut_friction): smooth, no switch. */
+static D friction(const double *row, D cd) {
+    return row[R_FFRIC] != 0.0 ? scl(row[R_FFRIC], tanh_d(divc(cd, row[R_VFRIC]))) : cst(0.0);
+}
+
+/* A table's line through points k and k + 1 at x (sim/force_elements.table_line). */
+static D table_line(const double *row, int k, D x) {
+    double x0 = row[R_TABX + k], y0 = row[R_TABY + k];
+    double slope = (row[R_TABY + k + 1] - y0) / (row[R_TABX + k + 1] - x0);
+    return add(cst(y0), scl(slope, sub(x, cst(x0))));
+}
+/* The segment whose interval holds x, the first or last beyond the ends (sim/force_elements.table_segment). */
+static int table_segment(const double *row, double x) {
+    int n = (int)row[R_TABN], k = 0;
+    while (k < n - 2 && x > row[R_TABX + k + 1]) k++;
+    return k;
+}
+/* Indicators x - x_k of the table points first .. last - 1 (from ev[0]); the number on their positive side
+   (frozen between events: the segment goes on along its line past a point until the event). */
+static int table_points(int free_modes, const double *row, D x, int first, int last, int *mode, double *ev) {
+    int k, above = 0;
+    for (k = first; k < last; k++) {
+        sw(free_modes, &mode[k - first], &ev[k - first], x.v - row[R_TABX + k]);
+        above += mode[k - first];
+    }
+    return above;
+}
+
+/* A tire's loading curve P_el at deflection d: linear, its table on `segment`, or Smiley-Horne eq. 24
+   (sim/force_elements.tire_law, table_curve, smiley_horne). */
+static D tire_curve(const double *row, D d, int segment) {
+    int law = (int)row[R_TLAW];
+    if (law == TIRE_TABLE) return table_line(row, segment, d);
+    if (law == TIRE_SMILEY_HORNE) {
+        double a = row[R_SH_A], cz = row[R_SH_CZ];
+        D x = divc(d, row[R_SH_W]);
+        D rise = scl(-1.0, expm1_d(divc(scl(-0.6, x), cz)));   /* 1 - exp(-0.6 x / C_z) */
+        return scl(a, sub(x, scl(cz, rise)));
+    }
+    return scl(row[R_TK], d);
+}
+
+/* A tire: P = P_el(d) (1 - psi tanh^2(d' / v_h) while unloading) + c_t d' while in contact and pushing.
+   Indicators: contact d, push (on the branches d and d' are on, so that they do not depend on the modes),
+   with a loss factor the rate d' (ev_unload), with a table each interior point (from ev_table). */
+static D tire(int free_modes, const double *row, D c, D cd, int ev_unload, int ev_table, int *mode, double *ev) {
+    int segment = 0, unloading = 0;
+    double psi = row[R_TLOSS];
+    if ((int)row[R_TLAW] == TIRE_TABLE && ev_table >= 0)
+        segment = table_points(free_modes, row, c, 1, (int)row[R_TABN] - 1, mode + ev_table, ev + ev_table);
+    if (ev_unload >= 0) unloading = sw(free_modes, &mode[ev_unload], &ev[ev_unload], cd.v) < 0.0;
+    D elastic = tire_curve(row, c, segment), loaded = elastic;
+    double actual = (int)row[R_TLAW] == TIRE_TABLE ? tire_curve(row, c, table_segment(row, c.v)).v : elastic.v;
+    if (psi != 0.0 && unloading) {
+        D w = tanh_d(divc(cd, row[R_TVH]));
+        loaded = mul(elastic, sub(cst(1.0), scl(psi, mul(w, w))));
+    }
+    if (psi != 0.0 && cd.v < 0.0) {
+        double w = tanh(cd.v / row[R_TVH]);
+        actual *= 1.0 - psi * w * w;
+    }
+    D push = add(loaded, scl(row[R_TC], cd));
+    sw(free_modes, &mode[0], &ev[0], c.v);                           /* positive: in contact */
+    sw(free_modes, &mode[1], &ev[1], actual + row[R_TC] * cd.v);     /* positive: pushing */
+    return mode[0] && mode[1] ? push : cst(0.0);
+}
+
+/* An oleo's orifices C c' |c'| (sim/force_elements.orifice): recoil through its own orifice (flow mode
+   negative), else through the compression orifice, less the metering pin's area (linear in its table,
+   held at the end values outside it; the indicators of its points from ev_table). */
+static D orifices(int free_modes, const double *row, D c, D cd, int ev_table, int *mode, double *ev) {
+    double flow = sw(free_modes, &mode[2], &ev[2], cd.v);   /* positive: compressing */
+    int n = (int)row[R_TABN];
+    D coefficient = cst(row[R_CH]);
+    if (n != 0) {
+        int above = table_points(free_modes, row, c, 0, n, mode + ev_table, ev + ev_table);
+        D pin = above == 0 ? cst(row[R_TABY]) : (above == n ? cst(row[R_TABY + n - 1]) : table_line(row, above - 1, c));
+        D net = sub(cst(row[R_AORIFICE]), pin);
+        coefficient = dvd(cst(row[R_CPIN]), mul(net, net));
+    }
+    if (flow < 0.0 && row[R_RECOIL] != 0.0) coefficient = cst(row[R_CREC]);
+    return mul(coefficient, scl(flow, mul(cd, cd)));
+}
+
 /* One force element (sim/force_elements.element_force): F (+F on bottom, -F on top), y', z'. */
-static void element(int free_modes, const double *row, D s, D sd, D y, D z, D u, int *mode, double *ev,
+static void element(int free_modes, int i, const double *row, D s, D sd, D y, D z, D u, int *mode, double *ev,
                     D *F, D *yd, D *zd) {
     int kind = (int)row[R_KIND];
     D c = scl(-1.0, s), cd = scl(-1.0, sd), f;
     *yd = cst(0.0);
     *zd = cst(0.0);
     if (kind == KIND_TIRE) {
-        D push = add(scl(row[R_TK], c), scl(row[R_TC], cd));
-        sw(free_modes, &mode[0], &ev[0], c.v);      /* positive: in contact */
-        sw(free_modes, &mode[1], &ev[1], push.v);   /* positive: pushing */
-        *F = mode[0] && mode[1] ? scl(-1.0, push) : cst(0.0);
+        *F = scl(-1.0, tire(free_modes, row, c, cd, EV_UNLOAD[i], EV_TABLE[i], mode, ev));
         return;
     }
     if (kind == KIND_MR_DAMPER) {
@@ -209,12 +295,11 @@ static void element(int free_modes, const double *row, D s, D sd, D y, D z, D u,
     }
     D push = gas_and_stops(free_modes, row, c, mode, ev);
     if (kind == KIND_OLEO) {
-        double flow = sw(free_modes, &mode[2], &ev[2], cd.v);   /* positive: compressing (the orifice's C_h c' |c'|) */
-        *F = scl(-1.0, add(push, scl(row[R_CH] * flow, mul(cd, cd))));
+        *F = scl(-1.0, add(add(push, orifices(free_modes, row, c, cd, EV_TABLE[i], mode, ev)), friction(row, cd)));
         return;
     }
     bouc_wen(free_modes, s, sd, y, z, u, row + R_VALVE, mode + 2, ev + 2, yd, zd, &f);
-    *F = scl(-1.0, sub(push, f));
+    *F = scl(-1.0, add(sub(push, f), friction(row, cd)));
 }
 
 /* The input hold.  A master that holds its inputs between the times it sets them (FMPy, libcosim) would
@@ -276,7 +361,7 @@ static int compute(Model *m, double *r, double *dr) {
             z = dual(r[iz], dr[iz]);
             u = dual(r[iu], dr[iu]);
         }
-        element(m->free_modes, m->rows[i], s, sd, y, z, u, m->mode + EV_OFFSET[i], m->ev + EV_OFFSET[i], &F[i], &yd, &zd);
+        element(m->free_modes, i, m->rows[i], s, sd, y, z, u, m->mode + EV_OFFSET[i], m->ev + EV_OFFSET[i], &F[i], &yd, &zd);
         if (k >= 0) {
             int d = VR_DER + 2 * N_COORD + k, vc = VR_VOLTAGE_CMD + k;
             double eta = m->rows[i][R_VALVE + BW_ETA];
