@@ -296,3 +296,44 @@ def test_outputs_in_initialisation_mode_follow_the_switches():
         inst.fmu.freeInstance()
     finally:
         shutil.rmtree(inst.unzipped, ignore_errors=True)
+
+
+# ------------------------------------------------------------------ every term of the element laws
+
+@pytest.mark.parametrize("model,variant,sink", [("aircraft10_oleo", False, 3.05), ("tm_x_3561", False, 1.524),
+                                                ("droprig", True, 3.05)])
+def test_the_element_laws_equal_the_cores_at_any_stroke_and_rate(model, variant, sink):
+    """At 200 strokes and rates across each element's range (struts within 95 % of their stroke, past the top
+    stop too; tires off the ground to 12 cm in; rates +-3 m/s and near 0, where friction, hysteresis and the
+    recoil orifice switch), the FMU's force of every element equals sim.force_elements.element_force to 1e-12:
+    metering pins, recoil orifices, friction, hydraulic area, atmosphere, Smiley-Horne, force table, loss factor."""
+    from mrgear.sim import force_elements as fe
+    from mrgear.sim.parameters import load_parameters
+
+    from .fmu_support import TIRE_TABLE_VARIANT, write_variant
+
+    params_file = str(write_variant(model, *TIRE_TABLE_VARIANT)) if variant else None
+    params = load_parameters(params_file, model)
+    numeric = params.numeric()
+    S, n = np.asarray(numeric.S, float), numeric.n
+    elements = {f: (k, params.elements[f]) for f, k in zip(numeric.forces, numeric.force_kinds)}
+    rows = {f: fe.element_row(k, e) for f, (k, e) in elements.items()}
+    worst = 0.0
+    with Instance(fmu(model, params=params_file, sink=sink)) as inst:
+        rng = np.random.default_rng(21)
+        for _ in range(200):
+            strokes = [-rng.uniform(-0.01, 0.12) if k == "tire" else -rng.uniform(-0.005, 0.95 * e.stroke_max)
+                       for k, e in elements.values()]
+            rates = rng.uniform(-3, 3, len(strokes)) * (rng.random(len(strokes)) < 0.7) + rng.uniform(-0.02, 0.02)
+            x = np.array(inst.get_x())
+            x[:n] = np.linalg.lstsq(S, np.array(strokes), rcond=None)[0]  # strokes: tire -d, strut -c
+            x[n:2 * n] = np.linalg.lstsq(S, rates, rcond=None)[0]
+            inst.set_x(list(x))
+            inst.fmu.enterEventMode()  # the switches follow the new state
+            inst.fmu.newDiscreteStates()
+            inst.fmu.enterContinuousTimeMode()
+            for f, row in rows.items():
+                s, sd, force = inst.evaluate([f"stroke_{f}", f"stroke_rate_{f}", f"force_{f}"])
+                ours = fe.element_force(s, sd, 0.0, 0.0, 0.0, row)[0]
+                worst = max(worst, abs(force - ours) / max(1.0, abs(ours)))
+    assert worst < 1e-12, worst

@@ -15,7 +15,8 @@ from mrgear.analysis.fmu_description import DEFAULT_STEP  # noqa: E402
 from mrgear.sim.parameters import PARAMS_DIR, load_parameters  # noqa: E402
 from mrgear.sim.road import load_scenario  # noqa: E402
 
-from .fmu_support import fmu, ride_run, scenario, worst, zero_signals  # noqa: E402
+from .fmu_support import (TIRE_TABLE_VARIANT, fmu, ride_run, scenario, worst, write_variant,  # noqa: E402
+                          zero_signals)
 
 pytestmark = pytest.mark.fmu
 
@@ -143,6 +144,95 @@ def test_a_drop_rig_on_a_runway(kind):
         t, theirs = fmpy_run(fmu("droprig_mr"), input_table(ours, names, 0.0), numeric.coordinates,
                              float(ours.t[-1]), rtol=rtol, output_interval=interval)
         assert worst(pointwise(ours.t, {c: ours[c] for c in theirs}, t, theirs))[1] < 1e-3, setting
+
+
+# ------------------------------------------------------------------ drops with every term of the element laws
+
+#: (model, parameter file variant, sink m/s, nose up deg, duration s) of each drop
+TERM_DROPS = {
+    # metering pins, recoil orifices, seal friction (and the attitude hold)
+    "aircraft10_oleo": ("aircraft10_oleo", None, 3.05, 6.0, 0.5),
+    # Smiley-Horne tire with a loss factor; hydraulic area, atmospheric pressure, friction (TM X-3561, 5 ft/s)
+    "tm_x_3561": ("tm_x_3561", None, 1.524, 0.0, 0.3),
+    # a tire force table with a loss factor
+    "droprig_tire_table": ("droprig", TIRE_TABLE_VARIANT, 3.05, 0.0, 0.4),
+}
+#: s: the core's step here.  At its default 0.5 ms the core's own error is the larger (on the hysteretic table
+#: tire, v_h = 0.01 m/s, 1.5e-2 of its force RMS; on the pinned nose strut 8e-4); at 0.1 ms it has converged
+#: (the same numbers at 20 us) and what is left is the FMU's, run by FMPy at its DefaultExperiment tolerance
+CORE_STEP = 1e-4
+
+
+def _term_drop(key):
+    """The core's drop (every element's stroke and force) and FMPy's run of the FMU started at its touchdown,
+    both at the core's record times (FMPy's extra outputs at events are left out: the core's record is not
+    interpolated across a kink)."""
+    from mrgear.sim import drop as D
+
+    model, variant, sink, nose, duration = TERM_DROPS[key]
+    params = str(write_variant(model, *variant)) if variant else None
+    setup = D.setup(load_parameters(params, model))
+    case = D.DropCase(sink, pitch=D.nose_up_pitch(setup, nose))
+    result = D.run_drops(setup, [case], [D.law("passive", setup)], duration=duration, dt=CORE_STEP)[0]
+    elements = [f for f, k in zip(setup.forces, setup.force_kinds) if k in ("tire", "oleo", "mr_strut")]
+    ours = {c: result[c] for c in setup.coordinates}
+    ours |= {f"stroke_{f}": -result[f"compression_{f}"] for f in elements}
+    ours |= {f"force_{f}": -result[f"push_{f}"] for f in elements}
+    rate = D.DEFAULT_RECORD_RATE
+    t, theirs = fmpy_run(fmu(model, params=params, sink=sink, nose_up=nose), None, list(ours), float(result.t[-1]),
+                         output_interval=1.0 / rate)
+    assert t[-1] == pytest.approx(result.t[-1])
+    index = np.rint(t * rate).astype(int)
+    on_grid = np.abs(t * rate - index) < 1e-6
+    assert on_grid.sum() == len(result.t)
+    return {n: v[index[on_grid]] for n, v in ours.items()}, {n: v[on_grid] for n, v in theirs.items()}
+
+
+def _scores(ours, theirs) -> dict[str, tuple[float, float]]:
+    """Per signal: RMS of the difference over the RMS of the core's signal, and the largest difference over
+    the core's largest magnitude."""
+    rms = lambda x: float(np.sqrt(np.mean(np.square(x))))
+    return {n: (rms(theirs[n] - ours[n]) / rms(ours[n]), float(np.max(np.abs(theirs[n] - ours[n])) /
+                                                                 np.max(np.abs(ours[n])))) for n in ours}
+
+
+@pytest.mark.parametrize("key", list(TERM_DROPS))
+def test_a_drop_with_every_element_term_matches_the_core(key):
+    """FMPy (CVode at the DefaultExperiment's 1e-6) against the core at 0.1 ms, point by point: every coordinate
+    and every element's stroke to 1e-4 RMS and 2e-4 at the worst point (relative to the signal's RMS and largest
+    magnitude), every element's force to 1e-3 RMS and 5e-3 at its worst point.
+
+    Measured (RMS, worst point): strokes and coordinates 3.6e-5, 8.1e-5 (aircraft10_oleo's pinned nose strut),
+    8.1e-6, 6.9e-5 (tm_x_3561), 2.0e-5, 4.4e-5 (the table tire); forces 2.9e-4, 2.1e-3 (the nose strut), 1.8e-4,
+    1.5e-3 (tm_x_3561's strut), 3.2e-5, 1.6e-4.  What is left is CVode's: at rtol 1e-8 aircraft10_oleo's strokes
+    agree to 9e-6 and its forces to 4e-5 RMS.  Not better on tm_x_3561 (2.7e-5): FMPy hands most of the
+    solver's sign changes over at its output points, so a stiff branch (the 5e7 N/m top stop) runs a few
+    microseconds past its switch; the forces with fast terms (friction tanh(c'/0.01), the tire's
+    tanh^2(d'/0.01)) turn such shifts into their larger share.  The element laws themselves agree to 1e-13
+    (tests/fmu_calls_test.py).
+    """
+    ours, theirs = _term_drop(key)
+    quiet = [n for n in ours if not np.any(ours[n])]  # roll in a level, symmetric drop: FMPy's must be ~0 too
+    assert all(np.max(np.abs(theirs[n])) < 1e-9 for n in quiet), quiet
+    scores = _scores({n: v for n, v in ours.items() if n not in quiet}, theirs)
+    motion = {n: v for n, v in scores.items() if not n.startswith("force_")}
+    forces = {n: v for n, v in scores.items() if n.startswith("force_")}
+    assert max(rms for rms, _ in motion.values()) < 1e-4, motion
+    assert max(peak for _, peak in motion.values()) < 2e-4, motion
+    assert max(rms for rms, _ in forces.values()) < 1e-3, forces
+    assert max(peak for _, peak in forces.values()) < 5e-3, forces
+
+
+def test_the_terms_are_in_the_fmu_and_matter():
+    """The tm_x_3561 FMU with its loss factor and friction set to zero in the importer runs far from the core's
+    drop (which has them), so the agreement above is not one of runs the terms do not touch."""
+    model, _, sink, nose, duration = TERM_DROPS["tm_x_3561"]
+    ours, _ = _term_drop("tm_x_3561")
+    t, plain = fmpy_run(fmu(model, sink=sink), None, ["stroke_strut", "force_tire"], duration,
+                        output_interval=5e-4, start_values={"element_tire_loss_factor": 0.0,
+                                                            "element_strut_friction_force": 0.0})
+    off = np.interp(np.arange(len(ours["stroke_strut"])) * 5e-4, t, plain["stroke_strut"]) - ours["stroke_strut"]
+    assert np.max(np.abs(off)) / np.max(np.abs(ours["stroke_strut"])) > 1e-2
 
 
 # ------------------------------------------------------------------ a voltage law closed around the FMU

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import atexit
+import hashlib
 import shutil
 import tempfile
 import time
@@ -33,14 +34,17 @@ RUNWAYS = {
 
 
 @lru_cache(maxsize=None)
-def fmu(model: str, cosim: bool = False, params: str | None = None, sink: float | None = None) -> Path:
-    """The FMU of a shipped model (built once per session); ``sink``: starting at that touchdown."""
-    from mrgear.sim.drop import DropCase
+def fmu(model: str, cosim: bool = False, params: str | None = None, sink: float | None = None,
+        nose_up: float = 0.0) -> Path:
+    """The FMU of a shipped model (built once per session); ``sink``: starting at that touchdown (``nose_up`` deg)."""
+    from mrgear.sim import drop as D
 
-    name = f"{model}{'_cs' if cosim else ''}{'_' + Path(params).stem if params else ''}{f'_sink{sink}' if sink else ''}"
+    name = (f"{model}{'_cs' if cosim else ''}{'_' + Path(params).stem if params else ''}{f'_sink{sink}' if sink else ''}"
+            f"{f'_up{nose_up:g}' if nose_up else ''}")
     start = time.perf_counter()
-    path = build_fmu(load_parameters(params, model), _DIR / f"{name}.fmu", cosim=cosim,
-                     start=DropCase(sink) if sink is not None else None)
+    loaded = load_parameters(params, model)
+    case = None if sink is None else D.DropCase(sink, pitch=D.nose_up_pitch(D.setup(loaded), nose_up))
+    path = build_fmu(loaded, _DIR / f"{name}.fmu", cosim=cosim, start=case)
     BUILD_SECONDS[name] = time.perf_counter() - start
     return path
 
@@ -68,3 +72,20 @@ def worst(scores: dict[str, float]) -> tuple[str, float]:
 
 def zero_signals(result, names) -> list[str]:
     return [n for n in names if not np.any(result[n])]
+
+
+def write_variant(base: str, replace: dict[str, str], append: str = "") -> Path:
+    """A parameter file: the shipped ``params/<base>.toml`` with each key's text replaced, then ``append``."""
+    text = (ROOT / "params" / f"{base}.toml").read_text()
+    for old, new in replace.items():
+        assert old in text, old
+        text = text.replace(old, new)
+    path = _DIR / f"{base}_{hashlib.sha256((repr(replace) + append).encode()).hexdigest()[:8]}.toml"
+    path.write_text(text + append)
+    return path
+
+
+#: droprig with a measured-style tire: a stiffening force table (the last slope beyond it) and a loss factor
+TIRE_TABLE_VARIANT = ({"[element.tire]\nstiffness = 1.0e6             # N/m\n": "[element.tire]\nloss_factor = 0.15\n"},
+                      "[element.tire.force_table]\ndeflection = [0.0, 0.02, 0.05, 0.1, 0.15]\n"
+                      "force = [0.0, 15.0e3, 45.0e3, 110.0e3, 190.0e3]\n")

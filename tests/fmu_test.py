@@ -92,6 +92,26 @@ def test_every_switch_has_an_event_indicator(model, events):
     assert fmpy.read_model_description(str(fmu(model))).numberOfEventIndicators == events
 
 
+@pytest.mark.parametrize("model,variant,sink,events", [
+    ("aircraft10_oleo", False, 3.05, 3 * (3 + 11) + 3 * 2),  # each oleo: stops, flow, 11 pin points
+    ("tm_x_3561", False, 1.524, 3 + 3),                       # the tire's loss factor: its rate
+    ("droprig", True, 3.05, 3 + 2 + 1 + 3)])                  # loss factor, 3 interior table points
+def test_every_switch_of_the_terms_has_an_event_indicator(model, variant, sink, events):
+    """A loss factor: the tire's rate; a force table: each interior point; a metering pin: each point."""
+    from .fmu_support import TIRE_TABLE_VARIANT, write_variant
+
+    params = str(write_variant(model, *TIRE_TABLE_VARIANT)) if variant else None
+    md = fmpy.read_model_description(str(fmu(model, params=params, sink=sink)))
+    assert md.numberOfEventIndicators == events
+    names = {v.name for v in md.modelVariables if v.causality == "parameter"}
+    expected = {"aircraft10_oleo": {"element_front_metering_pin_stroke_10", "element_front_recoil_orifice_area",
+                                    "element_rear_left_friction_force"},
+                "tm_x_3561": {"element_tire_smiley_horne_vertical_force_coefficient", "element_tire_loss_factor",
+                              "element_strut_hydraulic_area", "element_strut_atmospheric_pressure"},
+                "droprig": {"element_tire_force_table_force_4", "element_tire_hysteresis_velocity"}}[model]
+    assert expected <= names
+
+
 # ------------------------------------------------------------------ units
 
 @pytest.mark.parametrize("text,spelling,base", [
