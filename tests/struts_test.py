@@ -293,10 +293,11 @@ def _refused(tmp_path, capsys, text, message):
     assert not (tmp_path / "o").exists()
 
 
-def test_an_fmu_of_an_element_with_a_term_the_c_runtime_lacks_is_refused(tmp_path, capsys):
-    bad = tmp_path / "rough.toml"
-    bad.write_text(BASE.replace(STRUT_END, STRUT_END + "\nfriction_force = 50.0"))
-    assert main(["fmu", "--model", "droprig", "--params", str(bad), "--out", str(tmp_path / "x.fmu")]) == 1
-    err = capsys.readouterr().err.strip()
-    assert "[element.strut] friction_force = 50.0: the FMU runtime" in err and "\n" not in err
-    assert not (tmp_path / "x.fmu").exists()
+def test_an_fmu_of_an_element_with_friction_carries_it_as_a_parameter(tmp_path):
+    """The C runtime has every term of the laws (tests/fmu_*_test.py compare them): the FMU is built with it."""
+    fmpy = pytest.importorskip("fmpy")
+    rough = tmp_path / "rough.toml"
+    rough.write_text(BASE.replace(STRUT_END, STRUT_END + "\nfriction_force = 50.0"))
+    assert main(["fmu", "--model", "droprig", "--params", str(rough), "--out", str(tmp_path / "x.fmu")]) == 0
+    variables = {v.name: v for v in fmpy.read_model_description(str(tmp_path / "x.fmu")).modelVariables}
+    assert float(variables["element_strut_friction_force"].start) == 50.0
