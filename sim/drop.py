@@ -417,10 +417,11 @@ def run_drops(drop: DropSetup, cases: list[DropCase], laws: list[Controller], du
     starts = [initial_state(setups[c.lift], c) for c in cases]
     x0 = np.array([starts[k] for k, _ in pairs])
     # one sampling of the channels per distinct (lift, held attitude) pair of cases
-    channels = {}
+    channels, keys = {}, []
     for k, c in enumerate(cases):
         held = c.held(setups[c.lift], starts[k])
         key = (c.lift, tuple(held), c.zero_lift)
+        keys.append(key)
         if key not in channels:
             if c.zero_lift is not None and not held:
                 raise DropError(f"zero-lift attitude: model '{drop.name}' has no attitude hold ([attitude_hold]), so "
@@ -430,8 +431,7 @@ def run_drops(drop: DropSetup, cases: list[DropCase], laws: list[Controller], du
                                            lift_speed=lift_speed, held=held, zero_lift=c.zero_lift)
             except ValueError as err:
                 raise DropError(str(err)) from None
-    inputs = {k: channels[(c.lift, tuple(c.held(setups[c.lift], starts[k])), c.zero_lift)]
-              for k, c in enumerate(cases)}
+    inputs = {k: channels[key] for k, key in enumerate(keys)}
     rates = {law.steps_per_sample(dt) for law in laws}
     if len(rates) != 1:
         raise DropError(f"the laws of one batch of drops must share a sample rate ({sorted(rates)} steps per sample)")

@@ -29,7 +29,7 @@ Examples
 ...                    orifice_area=4e-4)
 >>> pin = design(strut, mass=7000.0, sink=3.05, lift_factor=1.0, g=9.81)
 >>> round(pin.force / 1e3, 1), len(pin.stroke)
-(139.5, 11)
+(153.2, 11)
 """
 
 from __future__ import annotations
@@ -114,10 +114,7 @@ def design(strut: OleoParams, mass: float, sink: float, lift_factor: float, g: f
     if hydraulic[0] <= 0:
         raise PinDesignError(f"pin design: the gas preload ({_gas_force(strut, np.array(0.0)):.4g} N) exceeds the "
                              f"design force {force:.4g} N: nothing is left for the orifice")
-    a_h = strut.hydraulic
-    with np.errstate(divide="ignore"):
-        net = np.where(hydraulic > 0, a_h ** 1.5 * speed * np.sqrt(strut.oil_density / (
-            2.0 * strut.discharge_coefficient ** 2 * np.maximum(hydraulic, 1e-300))), np.inf)
+    net = _net_area(strut, c, speed, force)
     if net[0] > strut.orifice_area:
         raise PinDesignError(f"pin design: the orifice ({strut.orifice_area:.4g} m^2) is smaller than the design drop "
                              f"needs at touchdown ({net[0]:.4g} m^2): give a larger orifice_area")
@@ -180,7 +177,7 @@ def size_in_drops(params, case, iterations: int = 6, points: int = 11) -> dict[s
         raise PinDesignError(f"model '{params.model}' has no oleo strut to size a metering pin for")
     g = model.gravity_g
     lift = model.lift_factor if case.lift is None else case.lift
-    grounded = params.with_values(**{load_generated_lift(params.model): 0.0}) if model.lift_factor else params
+    grounded = D.setup(params, 0.0).params if model.lift_factor else params  # the static load without lift
     rest = at_rest(grounded, grounded.numeric())
     pins = {}
     for name in struts:
@@ -221,13 +218,6 @@ def _refined(strut: OleoParams, pin: PinDesign, result, name: str) -> PinDesign:
     area = np.clip(strut.orifice_area - net, 0.0, (1.0 - OPEN_FRACTION) * strut.orifice_area)
     area = RELAXATION * area + (1.0 - RELAXATION) * np.asarray(pin.pin_area)
     return PinDesign(pin.stroke, tuple(float(a) for a in area), work / pin.design_stroke, pin.design_stroke)
-
-
-def load_generated_lift(model: str) -> str:
-    """The lift factor parameter of generated model ``model``."""
-    from .model import load_generated
-
-    return load_generated(model).GRAVITY["lift_factor"]
 
 
 __all__ = ["design", "size_in_drops", "with_pins", "PinDesign", "PinDesignError", "DESIGN_STROKE_FRACTION",
