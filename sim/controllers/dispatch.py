@@ -18,7 +18,9 @@ from . import constant, force_tracking, fuzzy, groundhook, hybrid, lqr, pid, sky
 LAW_WORK = fuzzy.WORK_LENGTH
 
 
-@njit(error_model="numpy")
+# Without reference counting (like the kernels' other step functions, sim.core.integrator.LEAF): it allocates
+# nothing, and with it each call made 16 atomic updates for its 8 array arguments.
+@njit(nogil=True, error_model="numpy", _nrt=False)
 def control(kind, p, table, cstate, meas, x, xg, n, ng, v_limit, ts, vcmd, fc):
     """One sample of the law ``kind`` with parameters ``p`` (layouts: each law's module)."""
     nm = vcmd.shape[0]

@@ -25,6 +25,13 @@ from numba import njit
 #: Strict IEEE order makes a run bit-for-bit reproducible.
 FASTMATH = False
 
+#: How every compiled function the step loop calls is compiled (the loop itself, ``run``, allocates its
+#: work arrays and keeps numba's reference counting): strict arithmetic, no GIL, and no reference
+#: counting.  These functions allocate nothing, so they need none; with it, each array argument that a
+#: branch of the function uses costs two atomic updates per call (numba prunes them only where the code
+#: does not branch), which took 58 % of a drop's time and 11 % of a taxi run's.
+LEAF = {"nogil": True, "fastmath": FASTMATH, "error_model": "numpy", "_nrt": False}
+
 
 def etd_series(terms: int = 14) -> np.ndarray:
     """Taylor coefficients (rows: phi1, f1/h, f2/h, f3/h) in powers of w, highest first (Horner)."""
@@ -40,7 +47,7 @@ ETD_SERIES = etd_series()
 ETD_SERIES_RADIUS = 0.5
 
 
-@njit(error_model="numpy")
+@njit(**LEAF)
 def etd_coefficients(lam, h, out, i):
     """ETD-RK4 weights for zdot = lam z + N over a step h (Cox & Matthews 2002).
 
@@ -77,7 +84,7 @@ def etd_coefficients(lam, h, out, i):
         out[i, 4] = h * (-4.0 - 3.0 * wv - wv * wv + ew * (4.0 - wv)) / w3
 
 
-@njit(fastmath=FASTMATH, error_model="numpy")
+@njit(**LEAF)
 def hermite(va, ra, vb, rb, vc, rc, frac, length, out, out_rate):
     """Inputs at ``frac`` (0..1) of an interval of ``length`` s, from start (a), middle (b) and end (c).
 

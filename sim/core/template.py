@@ -13,13 +13,12 @@
 #      and each interval into sub-steps where a Bouc-Wen z reverses fast;
 #   6. each (sub)step: ETD-RK4 on every Bouc-Wen z, classical RK4 on the rest.
 #
-# Speed: the step loop is one function.  A call of a compiled function that takes arrays
-# and can raise costs an atomic reference-count update per array on entry and exit; the
-# functions called per step here (deriv and the small helpers) cannot raise, and no array
-# view is made inside the loop.
+# Speed: the step loop is one function.  The functions it calls per step (deriv, the small
+# helpers, the laws' control) are compiled without reference counting (integrator.LEAF): they
+# allocate nothing, and with it an array argument costs two atomic updates per call.
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH, error_model="numpy")
+@njit(cache=True, **LEAF)
 def step_need(x, aux, sacc, PV, zsat, dt, lams):
     """Sub-steps a step of dt needs (>= 1) and, per MR element, the clipped d(zdot)/dz ETD integrates."""
     need = 1.0
@@ -39,7 +38,7 @@ def step_need(x, aux, sacc, PV, zsat, dt, lams):
     return need
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH, error_model="numpy")
+@njit(cache=True, **LEAF)
 def restart_lams(x, aux, PV, lams):
     """The clipped d(zdot)/dz of every MR element at a sub-step's start."""
     for j in range(NM):
@@ -47,7 +46,7 @@ def restart_lams(x, aux, PV, lams):
         lams[j] = min(dzdz_at(aux[3 * NF + NM + j], x[Z0 + j], x[U0 + j], bw), 0.0) if Z_EXPONENTIAL else 0.0
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH, error_model="numpy")
+@njit(cache=True, **LEAF)
 def measure(x, aux, top, top_vel, PV, meas):
     """The laws' measurements of every MR element (rows of sim.controllers.dispatch.MEASUREMENTS)."""
     for j in range(NM):
@@ -61,7 +60,7 @@ def measure(x, aux, top, top_vel, PV, meas):
         meas[6, j] = PV[OFF_ROWS + e * ROW_LENGTH + C_MAX] if IS_STRUT[e] else 0.0
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH, error_model="numpy")
+@njit(cache=True, **LEAF)
 def switches(aux, PV, sw):
     """The switch functions of the element laws at one state: where each changes sign, a law has a kink.
 

@@ -39,7 +39,7 @@ import numpy as np
 from numba import njit
 
 from mrgear.sim.controllers.dispatch import LAW_WORK, control
-from mrgear.sim.core.integrator import (CAUSE_NONFINITE_RATE, CAUSE_SUBSTEP_CAP, FASTMATH, LEGACY_STIFFNESS_PER_STEP,
+from mrgear.sim.core.integrator import (CAUSE_NONFINITE_RATE, CAUSE_SUBSTEP_CAP, FASTMATH, LEAF, LEGACY_STIFFNESS_PER_STEP,
                                         MAX_GROWTH_PER_STEP, MAX_STIFFNESS_PER_STEP, MAX_SUBSTEPS,
                                         MAX_UNCAPTURED_PER_STEP, STATUS_OK, SWITCH_CUT_MIN, etd_coefficients,
                                         hermite)
@@ -129,7 +129,7 @@ def _deriv(st: Structure, energy: bool) -> list[str]:
     lay = plant_layout(st)
     mr_slot = {e: j for j, e in enumerate(st.mr)}
     lines = [
-        '@njit(cache=True, nogil=True, fastmath=FASTMATH, error_model="numpy")',
+        '@njit(cache=True, **LEAF)',
         "def deriv(x, g, r, vcmd, PV, dx, aux):",
         '    """dx = f(x) with inputs g (values) and r (rates); forces, strokes, rates and valve forces into aux."""',
     ]
@@ -231,7 +231,7 @@ def _tops(st: Structure) -> list[str]:
     lay = plant_layout(st)
     terms = _products(st.A, "PV", lay["A"], lambda r: r, lambda c: f"x[{c}]")
     rates = _products(st.A, "PV", lay["A"], lambda r: r, lambda c: f"x[{st.n + c}]")
-    lines = ['@njit(cache=True, nogil=True, fastmath=FASTMATH, error_model="numpy")',
+    lines = ['@njit(cache=True, **LEAF)',
              "def tops(x, PV, top, top_vel):",
              '    """Displacement (m) and velocity (m/s) of every force element\'s top point."""']
     for e in range(st.nf):
@@ -242,7 +242,7 @@ def _tops(st: Structure) -> list[str]:
 
 def _stroke_accel(st: Structure) -> list[str]:
     terms = _products(st.S, "PV", plant_layout(st)["S"], lambda r: r, lambda c: f"k1[{st.n + c}]")
-    lines = ['@njit(cache=True, nogil=True, fastmath=FASTMATH, error_model="numpy")',
+    lines = ['@njit(cache=True, **LEAF)',
              "def stroke_accel(k1, PV, out):",
              '    """Stroke acceleration (m/s^2) of each MR element from the accelerations in k1 (its structural part)."""']
     for j, e in enumerate(st.mr):
@@ -264,7 +264,7 @@ def _energies(st: Structure) -> list[str]:
     hc = st.channel_held
     stored += [f"PV[{off['Khh'] + k}] * g[{hc + r}] * g[{hc + c}]" for k, (r, c) in enumerate(zip(st.Khh.rows, st.Khh.cols))]
     cross += [f"PV[{off['Bh'] + k}] * x[{r}] * g[{hc + c}]" for k, (r, c) in enumerate(zip(st.Bh.rows, st.Bh.cols))]
-    lines = ['@njit(cache=True, nogil=True, fastmath=FASTMATH, error_model="numpy")',
+    lines = ['@njit(cache=True, **LEAF)',
              "def energies(x, g, r, PV):",
              '    """Kinetic and stored energy (J): T = qd^T M qd / 2, V = q^T K q / 2 - q^T B_g xg + xg^T K_gg xg / 2',
              '    - q^T B_h r + r^T K_hh r / 2 + every element\'s stored energy."""',
