@@ -22,6 +22,7 @@ not a signature.
 from __future__ import annotations
 
 import ast
+import functools
 import hashlib
 import importlib.util
 import os
@@ -96,6 +97,7 @@ def user_directory() -> Path | None:
     return Path(value).expanduser().resolve() if value else None
 
 
+@functools.cache  # where this package lives does not change while it runs
 def is_checkout() -> bool:
     """True when this package is the committed ``generated/`` folder of a source checkout."""
     return (PACKAGE_DIR.parent / "pyproject.toml").is_file() and (PACKAGE_DIR.parent / "derive").is_dir()

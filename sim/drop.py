@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import logging
 from dataclasses import dataclass, replace
+from functools import cached_property
 
 import numpy as np
 
@@ -138,6 +139,11 @@ class DropSetup:
     @property
     def n(self) -> int:
         return len(self.coordinates)
+
+    @cached_property
+    def stiffest(self) -> float:
+        """rad/s: :func:`stiffest_rate` of this setup (computed once: every drop checks its step against it)."""
+        return stiffest_rate(self)
 
     @property
     def nf(self) -> int:
@@ -504,7 +510,7 @@ def stiffest_rate(drop: DropSetup) -> float:
 
 
 def _check_step(drop: DropSetup, dt: float) -> None:
-    omega = stiffest_rate(drop)
+    omega = drop.stiffest
     if omega * dt > MAX_OMEGA_DT:
         raise DropError(f"dt = {dt:g} s is too long for the end stops and tires of '{drop.name}' (stiffest mode "
                         f"{omega:.4g} rad/s): use --dt {MAX_OMEGA_DT / omega:.2g} or less")

@@ -51,7 +51,7 @@ class ModelParameters:
     elements: dict = field(default_factory=dict)
     sha256: str = ""
     #: the numeric model of these values, kept with the generated module it came from (see :meth:`numeric`)
-    _numeric: dict = field(default_factory=dict, compare=False, repr=False)
+    _numeric: dict = field(default_factory=dict, init=False, compare=False, repr=False)
 
     def element_rows(self) -> np.ndarray:
         """One compiled parameter row per force element, model order (sim.force_elements)."""
@@ -84,6 +84,18 @@ class ModelParameters:
                     value.setflags(write=False)
             self._numeric["model"] = cached = (module, model)
         return cached[1]
+
+    def memo(self, key, build):
+        """``build()``, computed once for these values and the generated module they are evaluated with.
+
+        For what depends only on them (a kernel's plant values, for one): the result is shared, so callers
+        must not change it.  A new generated module (``mrgear derive``) computes it again.
+        """
+        model = self.numeric()
+        hit = self._numeric.get(key)
+        if hit is None or hit[0] is not model:
+            hit = self._numeric[key] = (model, build())
+        return hit[1]
 
     def provenance(self) -> dict[str, str]:
         """Model name, the source hash of its generated code and the parameter file: for result metadata."""

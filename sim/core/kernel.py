@@ -175,7 +175,17 @@ def load_kernel(st: Structure, energy: bool, z_exponential: bool = True) -> Modu
 # ------------------------------------------------------------------ arguments
 
 def plant_values(st: Structure, params, top_ref: np.ndarray | None = None) -> Plant:
-    """The :class:`Plant` of one parameter set (``params``: sim.parameters.ModelParameters)."""
+    """The :class:`Plant` of one parameter set (``params``: sim.parameters.ModelParameters).
+
+    Computed once per parameter set, structure and reference (a drop or a taxi run's set-up is
+    otherwise mostly this); the plant is shared, and a kernel only reads it.
+    """
+    ref = None if top_ref is None else np.asarray(top_ref, dtype=float).ravel()
+    key = ("plant", st.module_sha256, None if ref is None else ref.tobytes())
+    return params.memo(key, lambda: _plant(st, params, ref))
+
+
+def _plant(st: Structure, params, top_ref: np.ndarray | None) -> Plant:
     m = params.numeric()
     Minv = np.linalg.inv(m.M)
     wide = np.hstack([-m.K, -m.C, m.B_F, m.B_g, m.B_gd, m.Q_gravity[:, None], m.Q_lift[:, None], m.B_h, m.B_hd])
@@ -190,7 +200,7 @@ def plant_values(st: Structure, params, top_ref: np.ndarray | None = None) -> Pl
     blocks = [st.G.values(G), st.S.values(m.S), st.Sg.values(m.S_g), st.A.values(m.A_top),
               params.element_rows().ravel(), bw.ravel()]
     blocks += [getattr(st, key).values(full[key]) for key in ENERGY_MATRICES]
-    blocks.append(np.zeros(st.nm) if top_ref is None else np.asarray(top_ref, dtype=float).ravel())
+    blocks.append(np.zeros(st.nm) if top_ref is None else top_ref)
     values = np.ascontiguousarray(np.concatenate(blocks))
     assert values.size == plant_layout(st)["end"]
     return Plant(values)
