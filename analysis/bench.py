@@ -45,10 +45,6 @@ logger = logging.getLogger(__name__)
 
 __all__ = ["run", "measure", "write", "shown", "varied_parameters", "rms_agreement"]
 
-#: s: the scenario of the first-command timing (long enough to be a real run, short enough not to dominate)
-FIRST_COMMAND_DURATION = 1.0
-
-
 def varied_parameters(params, runs: int, spread: float = 0.1, seed: int = 0):
     """``runs`` copies with every mass, inertia and stiffness scaled by U(1 - spread, 1 + spread)."""
     from mrgear.sim.model import load_generated
@@ -81,13 +77,17 @@ def _best_of(fn, repeats: int) -> float:
 
 
 def first_command(params: ModelParameters, scenario_file: Path | None) -> dict:
-    """Wall time of ``mrgear simulate`` in a new process: with an empty kernel cache, then with it warm."""
+    """Wall time of ``mrgear simulate`` in a new process: with an empty kernel cache, then with it warm.
+
+    The command a user runs first, over the whole scenario (a shortened run would also have to stop before
+    a runway feature, which the scenario check refuses).
+    """
     times = {}
     with tempfile.TemporaryDirectory(prefix="mrgear-bench-") as tmp:
         env = dict(os.environ, MRGEAR_CACHE_DIR=str(Path(tmp) / "cache"), NUMBA_CACHE_DIR=str(Path(tmp) / "numba"))
         scenario = scenario_file or SCENARIOS_DIR / "paper.toml"
         argv = [sys.executable, "-m", "mrgear.analysis.cli", "simulate", "--model", params.model,
-                "--params", str(params.source), "--scenario", str(scenario), "--duration", repr(FIRST_COMMAND_DURATION)]
+                "--params", str(params.source), "--scenario", str(scenario)]
         for key in ("cold", "warm"):
             t0 = time.perf_counter()
             done = subprocess.run(argv + ["--out", str(Path(tmp) / key)], env=env, capture_output=True, text=True)
