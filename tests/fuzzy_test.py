@@ -56,6 +56,20 @@ def test_kernel_law_equals_numpy_inference_everywhere():
     np.testing.assert_allclose(fz.exact_voltage(x, v), fz.infer(x, v), atol=1e-5)
 
 
+def test_kernel_law_is_the_exact_centroid():
+    """Against the centroid of the aggregated output sampled at 2 million points (numpy's memberships and
+    strengths; the trapezoids err only in the cells with a kink, by less than 1e-11 V): the kernel's trapezoids
+    between the kinks leave no error but rounding."""
+    rng = np.random.default_rng(3)
+    x, v = rng.uniform(-1.1, 1.1, 20), rng.uniform(-11.0, 11.0, 20)
+    strength = fz.set_strengths(np.clip(x, -1, 1), np.clip(v, -10, 10))
+    u = np.linspace(0.0, 5.0, 2_000_001)
+    sets = fz.triangles(u, 0.0, 5.0, 4)
+    for n in range(x.size):
+        mu = np.max(np.minimum(strength[:, n, None], sets), axis=0)
+        assert fz.exact_voltage(x[n], v[n]) == pytest.approx(fz.piecewise_linear_centroid(u, mu[None])[0], abs=1e-9)
+
+
 def test_zero_inputs_give_centroid_of_ze():
     """paper.md §5: the ZE triangle on [0, 5/3] has its centroid at 5/9 V."""
     assert fz.exact_voltage(0.0, 0.0) == pytest.approx(5 / 9, abs=1e-12)

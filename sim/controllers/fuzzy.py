@@ -16,8 +16,9 @@ Two implementations, checked against each other and against scikit-fuzzy
 * :func:`mamdani_voltage` (numba, used by the kernel): the aggregated output
   is ``max_k min(h_k, tri_k(u))``, piecewise linear with breakpoints that can
   be listed in closed form (set peaks, clip points, crossings of neighbouring
-  sets).  Evaluating it there and integrating trapezoid by trapezoid gives the
-  *exact* continuous centroid, in about 200 flops, so the compiled kernel runs
+  sets).  Evaluating it there and integrating trapezoid by trapezoid, between
+  one output peak and the next, gives the *exact* continuous centroid, in
+  about 150 flops, so the compiled kernel runs
   the true inference at every sample rather than an interpolated surface (a
   bilinear surface needs a grid of millions of points to stay within 1e-3 V,
   because the surface kinks along the diagonals where two memberships are equal);
@@ -115,26 +116,81 @@ def infer(x, v, gain_x: float = 1.0, gain_v: float = 1.0, points: int = OUTPUT_P
 
 
 @njit(inline="always")
-def _membership(val, lo, hi, count, i):
-    """Membership of val in set i of ``count`` evenly spaced triangles on [lo, hi] (shoulders at the ends)."""
-    width = (hi - lo) / (count - 1)
-    val = min(max(val, lo), hi)
-    return max(0.0, 1.0 - abs(val - (lo + i * width)) / width)
+def _position(val, lo, hi, count):
+    """``(i, frac)``: ``val`` (clipped to [lo, hi]) lies between the peaks of sets i and i + 1 of ``count`` evenly
+    spaced triangles on [lo, hi], ``frac`` of the way; its memberships are 1 - frac in set i and frac in set i + 1
+    (and zero in every other: the triangles reach their neighbours' peaks, shoulders at the ends)."""
+    pos = (min(max(val, lo), hi) - lo) * (count - 1) / (hi - lo)
+    if not pos >= 0.0:  # not a number (the kernels stop before a law sees one): never an index out of range
+        pos = 0.0
+    i = min(int(pos), count - 2)
+    return i, pos - i
 
 
 @njit(inline="always")
-def _aggregated(u, work, h, width):
-    """The aggregated output at u: the largest of the four clipped output sets (strengths work[h:h + 4])."""
-    best = 0.0
-    for k in range(4):
-        m = min(work[h + k], max(0.0, 1.0 - abs(u - k * width) / width))
-        if m > best:
-            best = m
-    return best
+def _fire(rules, i, j, strength, work, h):
+    """Rule (i, j) fires at ``strength``: its output set's strength is the largest of its rules' (max aggregation)."""
+    k = h + int(rules[i, j])
+    if strength > work[k]:
+        work[k] = strength
 
 
-#: Length of the work buffer :func:`mamdani_voltage` needs (output strengths and breakpoints).
-WORK_LENGTH = 4 + 32
+@njit(inline="always")
+def _sort2(a, b):
+    return (a, b) if a <= b else (b, a)
+
+
+@njit(inline="always")
+def _area(t0, g0, t1, g1):
+    """Area under the line from (t0, g0) to (t1, g1)."""
+    return 0.5 * (t1 - t0) * (g0 + g1)
+
+
+@njit(inline="always")
+def _moment(t0, g0, t1, g1):
+    """First moment about t = 0 of the area under the line from (t0, g0) to (t1, g1)."""
+    return (t1 - t0) * (g0 * (2.0 * t0 + t1) + g1 * (t0 + 2.0 * t1)) / 6.0
+
+
+@njit(inline="always")
+def _between_peaks(a, b):
+    """Area and first moment over t in [0, 1] of ``max(min(a, 1 - t), min(b, t))``.
+
+    That is the aggregated output between two neighbouring output peaks, in units of their spacing
+    (t = 0 at the first), where only the falling edge of the first set (strength ``a``) and the rising
+    edge of the second (strength ``b``) are non-zero.  It is linear between its kinks: where each set
+    reaches its clip level (t = 1 - a, t = b), where the edges cross (t = 1/2) and where a clip meets
+    the other set's edge (t = a, t = 1 - b); the trapezoids between them are exact.
+    """
+    if a == 0.0 and b == 0.0:  # neither set fires: nothing between these peaks
+        return 0.0, 0.0
+    # the five kinks, sorted by a network of compare-exchanges (in [0, 1] already: 0 <= a, b <= 1)
+    p0, p1 = _sort2(1.0 - a, b)
+    p3, p4 = _sort2(a, 1.0 - b)
+    p2 = 0.5
+    p2, p4 = _sort2(p2, p4)
+    p2, p3 = _sort2(p2, p3)
+    p0, p3 = _sort2(p0, p3)
+    p0, p2 = _sort2(p0, p2)
+    p1, p4 = _sort2(p1, p4)
+    p1, p3 = _sort2(p1, p3)
+    p1, p2 = _sort2(p1, p2)
+    g0 = a  # at t = 0 (a <= 1)
+    g1 = max(min(a, 1.0 - p0), min(b, p0))
+    g2 = max(min(a, 1.0 - p1), min(b, p1))
+    g3 = max(min(a, 1.0 - p2), min(b, p2))
+    g4 = max(min(a, 1.0 - p3), min(b, p3))
+    g5 = max(min(a, 1.0 - p4), min(b, p4))
+    g6 = b  # at t = 1
+    area = (_area(0.0, g0, p0, g1) + _area(p0, g1, p1, g2) + _area(p1, g2, p2, g3) + _area(p2, g3, p3, g4)
+            + _area(p3, g4, p4, g5) + _area(p4, g5, 1.0, g6))
+    moment = (_moment(0.0, g0, p0, g1) + _moment(p0, g1, p1, g2) + _moment(p1, g2, p2, g3) + _moment(p2, g3, p3, g4)
+              + _moment(p3, g4, p4, g5) + _moment(p4, g5, 1.0, g6))
+    return area, moment
+
+
+#: Length of the work buffer :func:`mamdani_voltage` needs (the output sets' strengths).
+WORK_LENGTH = 4
 
 
 @njit(inline="always", error_model="numpy")
@@ -142,58 +198,26 @@ def mamdani_voltage(x, v, rules, work, at):
     """Exact Mamdani output (V) for inputs already scaled: x in m, v in m/s.
 
     ``work[at:at + WORK_LENGTH]``: a buffer, so that the law allocates nothing (it runs at
-    every controller sample of every run): the four output sets' strengths, then the
-    breakpoints of the aggregated output.
+    every controller sample of every run): the four output sets' strengths.  The centroid
+    is integrated between neighbouring output peaks (:func:`_between_peaks`).
     """
-    h = at        # work[h + k]: strength of output set k
-    cand = at + 4  # work[cand + i]: breakpoint i
+    h = at  # work[h + k]: strength of output set k
     for k in range(4):
         work[h + k] = 0.0
-    for i in range(7):
-        mxi = _membership(x, -1.0, 1.0, 7, i)
-        if mxi > 0.0:
-            for j in range(7):
-                mvj = _membership(v, -10.0, 10.0, 7, j)
-                if mvj > 0.0:
-                    f = min(mxi, mvj)
-                    k = int(rules[i, j])
-                    if f > work[h + k]:
-                        work[h + k] = f
-    width = 5.0 / 3.0
-    m = 0
-    for k in range(4):
-        c = k * width
-        work[cand + m] = c
-        work[cand + m + 1] = c - (1.0 - work[h + k]) * width  # where set k reaches its clip level
-        work[cand + m + 2] = c + (1.0 - work[h + k]) * width
-        m += 3
-        if k < 3:
-            work[cand + m] = c + 0.5 * width                              # edges of k and k+1 cross
-            work[cand + m + 1] = c + width - (1.0 - work[h + k]) * width  # clip of k meets rising edge of k+1
-            work[cand + m + 2] = c + (1.0 - work[h + k + 1]) * width      # clip of k+1 meets falling edge of k
-            m += 3
-    for i in range(m):
-        work[cand + i] = min(max(work[cand + i], 0.0), 5.0)
-    for i in range(1, m):  # insertion sort in place (21 points)
-        value = work[cand + i]
-        j = i - 1
-        while j >= 0 and work[cand + j] > value:
-            work[cand + j + 1] = work[cand + j]
-            j -= 1
-        work[cand + j + 1] = value
+    i, fx = _position(x, -1.0, 1.0, 7)
+    j, fv = _position(v, -10.0, 10.0, 7)
+    # the four rules that can fire (AND = min): x in set i or i + 1, v in set j or j + 1
+    _fire(rules, i, j, min(1.0 - fx, 1.0 - fv), work, h)
+    _fire(rules, i, j + 1, min(1.0 - fx, fv), work, h)
+    _fire(rules, i + 1, j, min(fx, 1.0 - fv), work, h)
+    _fire(rules, i + 1, j + 1, min(fx, fv), work, h)
+    width = 5.0 / 3.0  # the output peaks' spacing on [0, 5]
     area = 0.0
     moment = 0.0
-    u0 = work[cand]
-    f0 = _aggregated(u0, work, h, width)
-    for i in range(1, m):
-        u1 = work[cand + i]
-        f1 = _aggregated(u1, work, h, width)
-        du = u1 - u0
-        if du > 0.0:
-            area += 0.5 * du * (f0 + f1)
-            moment += du * (f0 * (2.0 * u0 + u1) + f1 * (u0 + 2.0 * u1)) / 6.0
-        u0 = u1
-        f0 = f1
+    for k in range(3):
+        a_t, m_t = _between_peaks(work[h + k], work[h + k + 1])
+        area += width * a_t
+        moment += width * (k * width * a_t + width * m_t)
     return moment / area
 
 
