@@ -25,6 +25,12 @@ from ..errors import MrgearError
 from ..mr_damper import VOLTAGE_MAX
 from .schema import LawGains, LawSchema
 
+#: How each law's sample (its ``command``, called by sim.controllers.dispatch.control) is compiled: on its
+#: own and cached, so that one compile serves every model (inlined into ``control`` the nine laws took
+#: 8 s of every new kernel's compilation); strict arithmetic, no GIL, and no reference counting (a sample
+#: allocates nothing: see sim.core.integrator.LEAF).
+SAMPLE_OPTIONS = {"cache": True, "nogil": True, "error_model": "numpy", "_nrt": False}
+
 DEFAULT_SAMPLE_RATE = 1000.0  # Hz
 DEFAULT_V_LIMIT = VOLTAGE_MAX  # V
 #: Force element kinds a voltage law drives (the others, tires and oleo struts, take no voltage).

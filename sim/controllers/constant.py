@@ -12,13 +12,13 @@ import numpy as np
 from numba import njit
 
 from ..mr_damper import VOLTAGE_MAX
-from .base import Controller, ControllerError, LawSpec, column, controlled_forces, needs_mr, per_gear
+from .base import SAMPLE_OPTIONS, Controller, ControllerError, LawSpec, column, controlled_forces, needs_mr, per_gear
 from .schema import LawGains, LawSchema
 
 KIND = 0
 
 
-@njit(inline="always")
+@njit(**SAMPLE_OPTIONS)
 def command(p, vcmd):
     for i in range(vcmd.shape[0]):
         vcmd[i] = p[i]

@@ -19,7 +19,7 @@ import numpy as np
 from numba import njit
 
 from ..mr_damper import VOLTAGE_MAX
-from .base import (M_FORCE, M_STROKE, M_STROKE_MAX, M_STROKE_RATE, M_TOP_VEL, Controller, LawSpec,
+from .base import (SAMPLE_OPTIONS, M_FORCE, M_STROKE, M_STROKE_MAX, M_STROKE_RATE, M_TOP_VEL, Controller, LawSpec,
                    controlled_forces, needs_mr, per_gear)
 from .schema import LawGains, LawSchema
 
@@ -30,7 +30,7 @@ LOWER = np.array([0.3, 0.5, 0.01])
 UPPER = np.array([4.0, 1.0, 5.0])
 
 
-@njit(inline="always", error_model="numpy")
+@njit(**SAMPLE_OPTIONS)
 def command(p, meas, vcmd):
     nm = vcmd.shape[0]
     for i in range(nm):

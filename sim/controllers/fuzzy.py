@@ -34,7 +34,7 @@ from functools import lru_cache
 import numpy as np
 from numba import njit
 
-from .base import M_TOP, M_TOP_VEL, Controller, ControllerError, LawSpec, controlled_forces, per_gear
+from .base import SAMPLE_OPTIONS, M_TOP, M_TOP_VEL, Controller, ControllerError, LawSpec, controlled_forces, per_gear
 from .schema import LawGains, LawSchema
 
 KIND = 2
@@ -115,7 +115,7 @@ def infer(x, v, gain_x: float = 1.0, gain_v: float = 1.0, points: int = OUTPUT_P
     return piecewise_linear_centroid(u, aggregated).reshape(shape)
 
 
-@njit(inline="always")
+@njit(nogil=True, error_model="numpy", _nrt=False)
 def _position(val, lo, hi, count):
     """``(i, frac)``: ``val`` (clipped to [lo, hi]) lies between the peaks of sets i and i + 1 of ``count`` evenly
     spaced triangles on [lo, hi], ``frac`` of the way; its memberships are 1 - frac in set i and frac in set i + 1
@@ -127,7 +127,7 @@ def _position(val, lo, hi, count):
     return i, pos - i
 
 
-@njit(inline="always")
+@njit(nogil=True, error_model="numpy", _nrt=False)
 def _fire(rules, i, j, strength, work, h):
     """Rule (i, j) fires at ``strength``: its output set's strength is the largest of its rules' (max aggregation)."""
     k = h + int(rules[i, j])
@@ -135,24 +135,24 @@ def _fire(rules, i, j, strength, work, h):
         work[k] = strength
 
 
-@njit(inline="always")
+@njit(nogil=True, error_model="numpy", _nrt=False)
 def _sort2(a, b):
     return (a, b) if a <= b else (b, a)
 
 
-@njit(inline="always")
+@njit(nogil=True, error_model="numpy", _nrt=False)
 def _area(t0, g0, t1, g1):
     """Area under the line from (t0, g0) to (t1, g1)."""
     return 0.5 * (t1 - t0) * (g0 + g1)
 
 
-@njit(inline="always")
+@njit(nogil=True, error_model="numpy", _nrt=False)
 def _moment(t0, g0, t1, g1):
     """First moment about t = 0 of the area under the line from (t0, g0) to (t1, g1)."""
     return (t1 - t0) * (g0 * (2.0 * t0 + t1) + g1 * (t0 + 2.0 * t1)) / 6.0
 
 
-@njit(inline="always")
+@njit(nogil=True, error_model="numpy", _nrt=False)
 def _between_peaks(a, b):
     """Area and first moment over t in [0, 1] of ``max(min(a, 1 - t), min(b, t))``.
 
@@ -193,7 +193,7 @@ def _between_peaks(a, b):
 WORK_LENGTH = 4
 
 
-@njit(inline="always", error_model="numpy")
+@njit(nogil=True, error_model="numpy", _nrt=False)
 def mamdani_voltage(x, v, rules, work, at):
     """Exact Mamdani output (V) for inputs already scaled: x in m, v in m/s.
 
@@ -245,7 +245,7 @@ def control_surface(nx: int = 81, nv: int = 81) -> tuple[np.ndarray, np.ndarray,
     return xs, vs, exact_voltage(X, V)
 
 
-@njit(inline="always", error_model="numpy")
+@njit(**SAMPLE_OPTIONS)
 def command(p, table, meas, work, at, vcmd):
     """p = [1/x_scale_i, 10/v_scale_i, vmax_i/5 for each element i]: inputs scaled onto the universes, output onto [0, vmax_i]."""
     for i in range(vcmd.shape[0]):

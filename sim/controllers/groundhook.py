@@ -12,13 +12,13 @@ from dataclasses import dataclass
 from numba import njit
 
 from ..mr_damper import VOLTAGE_MAX
-from .base import M_STROKE_RATE, M_TOP_VEL, Controller, LawSpec, column, controlled_forces, per_gear
+from .base import SAMPLE_OPTIONS, M_STROKE_RATE, M_TOP_VEL, Controller, LawSpec, column, controlled_forces, per_gear
 from .schema import LawSchema
 
 KIND = 5
 
 
-@njit(inline="always")
+@njit(**SAMPLE_OPTIONS)
 def command(p, meas, vcmd):
     for i in range(vcmd.shape[0]):
         wheel = meas[M_TOP_VEL, i] - meas[M_STROKE_RATE, i]

@@ -14,14 +14,14 @@ import numpy as np
 from numba import njit
 
 from ..mr_damper import VOLTAGE_MAX
-from .base import M_STROKE_RATE, M_TOP_VEL, Controller, LawSpec, column, controlled_forces, per_gear
+from .base import SAMPLE_OPTIONS, M_STROKE_RATE, M_TOP_VEL, Controller, LawSpec, column, controlled_forces, per_gear
 from .schema import LawGains, LawSchema
 from .skyhook import GAIN_UPPER
 
 KIND = 6
 
 
-@njit(inline="always")
+@njit(**SAMPLE_OPTIONS)
 def command(p, meas, vcmd):
     nm = vcmd.shape[0]
     alpha = p[0]

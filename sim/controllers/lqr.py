@@ -23,14 +23,14 @@ from numba import njit
 
 from ..linear import linearised
 from ..mr_damper import VOLTAGE_MAX
-from .base import M_VALVE, Controller, ControllerError, LawSpec, column, controlled_forces, per_gear
+from .base import SAMPLE_OPTIONS, M_VALVE, Controller, ControllerError, LawSpec, column, controlled_forces, per_gear
 from .pid import heaviside
 from .schema import LawGains, LawSchema
 
 KIND = 7
 
 
-@njit(inline="always", error_model="numpy")
+@njit(**SAMPLE_OPTIONS)
 def command(p, meas, x, xg, n, ng, vcmd, fc):
     nm = vcmd.shape[0]
     k0 = nm

@@ -30,7 +30,7 @@ import numpy as np
 from numba import njit
 
 from ..mr_damper import VOLTAGE_MAX
-from .base import M_TOP, M_VALVE, Controller, ControllerError, LawSpec, controlled_forces, per_gear
+from .base import SAMPLE_OPTIONS, M_TOP, M_VALVE, Controller, ControllerError, LawSpec, controlled_forces, per_gear
 from .schema import LawGains, LawSchema
 
 KIND = 1
@@ -47,7 +47,7 @@ def heaviside(fc, f, vmax):
     return 0.5 * vmax * (1.0 + sgn)
 
 
-@njit(inline="always", error_model="numpy")
+@njit(**SAMPLE_OPTIONS)
 def command(p, meas, cstate, ts, vcmd, fc):
     nm = vcmd.shape[0]
     tau = p[4 * nm]

@@ -17,7 +17,7 @@ import numpy as np
 from numba import njit
 
 from ..mr_damper import VOLTAGE_MAX
-from .base import M_STROKE_RATE, M_TOP_VEL, Controller, LawSpec, column, controlled_forces, per_gear
+from .base import SAMPLE_OPTIONS, M_STROKE_RATE, M_TOP_VEL, Controller, LawSpec, column, controlled_forces, per_gear
 from .schema import LawGains, LawSchema
 
 ON_OFF = 3
@@ -27,13 +27,13 @@ GAIN_UPPER = 2000.0
 _VMAX = ("vmax", 0.0, VOLTAGE_MAX)
 
 
-@njit(inline="always")
+@njit(**SAMPLE_OPTIONS)
 def command_on_off(p, meas, vcmd):
     for i in range(vcmd.shape[0]):
         vcmd[i] = p[i] if meas[M_TOP_VEL, i] * meas[M_STROKE_RATE, i] > 0 else 0.0
 
 
-@njit(inline="always")
+@njit(**SAMPLE_OPTIONS)
 def command_continuous(p, meas, vcmd):
     nm = vcmd.shape[0]
     for i in range(nm):
