@@ -622,11 +622,12 @@ def gas_spring(c, row):
         volume = v0 - area * c
         if volume <= 0.0:
             return np.nan, np.nan  # the gas is gone: the run stops as diverged
-        force = preload * (v0 / volume) ** n
+        ratio = (v0 / volume) ** n  # p / p0
+        force = preload * ratio
         if n == 1.0:
             energy = row[P0] * v0 * np.log(v0 / volume)
-        else:
-            energy = row[P0] * v0 ** n * (volume ** (1.0 - n) - v0 ** (1.0 - n)) / (n - 1.0)
+        else:  # the work p dV from v0 to volume, (p V - p0 v0) / (n - 1), with the one power the force needs
+            energy = row[P0] * (volume * ratio - v0) / (n - 1.0)
     if row[P_ATM] != 0.0:  # the atmosphere on the other side of the piston
         outside = row[P_ATM] * area
         force -= outside

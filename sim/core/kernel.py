@@ -227,8 +227,15 @@ class RunOutput:
         return self.status[0] == STATUS_OK
 
 
+_n_signals: dict[tuple[str, str, bool], int] = {}
+
+
 def n_signals(st: Structure, energy: bool) -> int:
-    return int(constants(st, energy)["NSIG"])
+    """How many signals a run of ``st`` records (the kernel's NSIG)."""
+    key = (st.model, st.module_sha256, energy)
+    if key not in _n_signals:
+        _n_signals[key] = int(constants(st, energy)["NSIG"])
+    return _n_signals[key]
 
 
 def run_batch(st: Structure, plants: Sequence[Plant], inputs: Sequence[Inputs], steps: Steps, laws: Sequence[Law],
@@ -256,8 +263,10 @@ def run_batch(st: Structure, plants: Sequence[Plant], inputs: Sequence[Inputs], 
         return RunOutput((int(status[0]), int(status[1])), out if record else None, np.sqrt(sumsq / nrec), peak,
                          summary)
 
+    if runs == 1:
+        return [one(0)]
     workers = threads or os.cpu_count() or 1
-    if runs == 1 or workers == 1:
+    if workers == 1:
         return [one(b) for b in range(runs)]
     with ThreadPoolExecutor(max_workers=min(workers, runs)) as pool:
         return list(pool.map(one, range(runs)))
