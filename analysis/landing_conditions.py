@@ -25,13 +25,12 @@ range is one line naming the file, the table and the key.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from mrgear.sim.errors import MrgearError
 from mrgear.sim.spinup import SpinUpGear
-from mrgear.sim.tomlfile import read_toml_digest
+from mrgear.sim.tomlfile import number, read_toml_digest
 
 __all__ = ["LandingConditionsError", "Value", "Condition", "LandingConditions", "CONDITIONS",
            "default_conditions_file", "load_conditions"]
@@ -275,11 +274,7 @@ def _value(source: str, where: str, key: str, raw) -> Value:
 
 
 def _number(source: str, where: str, key: str, raw) -> float:
-    if isinstance(raw, bool) or not isinstance(raw, (int, float)):
-        raise LandingConditionsError(f"{source}: [{where}] {key} = {raw!r}: not a number")
-    if not math.isfinite(raw):
-        raise LandingConditionsError(f"{source}: [{where}] {key} = {raw!r}: not finite")
-    return float(raw)
+    return number(source, where, key, raw, LandingConditionsError)
 
 
 def _check(source: str, where: str, name: str, key: str, value: float) -> None:

@@ -7,7 +7,6 @@ file, the key and the value.  Nothing is silently defaulted.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -17,7 +16,7 @@ from .errors import MrgearError
 
 from .model import NumericModel, load_generated, numeric_model
 from .mr_damper import DAMPER_KEYS, MRDamperParams
-from .tomlfile import read_toml_digest
+from .tomlfile import number, read_toml_digest
 
 PARAMS_DIR = Path(__file__).resolve().parent.parent / "params"
 
@@ -116,11 +115,7 @@ class ModelParameters:
 
 
 def _number(source: str, group: str, key: str, value) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ParameterError(f"{source}: [{group}] {key} = {value!r}: not a number")
-    if not math.isfinite(value):
-        raise ParameterError(f"{source}: [{group}] {key} = {value!r}: not finite")
-    return float(value)
+    return number(source, group, key, value, ParameterError)
 
 
 def _check_value(source: str, group: str, key: str, value: float, kind: str) -> None:

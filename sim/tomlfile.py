@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import hashlib
+import math
 import tomllib
 import unicodedata
 from pathlib import Path
@@ -22,6 +23,15 @@ def read_toml_digest(path: Path, error: type[Exception]) -> tuple[dict, str]:
         raise error(f"{path}: not UTF-8 text (byte {err.start})") from None
     except tomllib.TOMLDecodeError as err:
         raise error(f"{path}: not valid TOML: {err}") from None
+
+
+def number(source: str, where: str, key: str, value, error: type[Exception]) -> float:
+    """``value`` of ``[where] key`` in file ``source`` as a float; not a finite number raises ``error`` naming them."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise error(f"{source}: [{where}] {key} = {value!r}: not a number")
+    if not math.isfinite(value):
+        raise error(f"{source}: [{where}] {key} = {value!r}: not finite")
+    return float(value)
 
 
 def control_character(text: str) -> str | None:
