@@ -21,15 +21,16 @@ from typing import Callable
 
 import numpy as np
 
+from ..core.integrator import LEAF
 from ..errors import MrgearError
 from ..mr_damper import VOLTAGE_MAX
 from .schema import LawGains, LawSchema
 
-#: How each law's sample (its ``command``, called by sim.controllers.dispatch.control) is compiled: on its
-#: own and cached, so that one compile serves every model (inlined into ``control`` the nine laws took
-#: 8 s of every new kernel's compilation); strict arithmetic, no GIL, and no reference counting (a sample
-#: allocates nothing: see sim.core.integrator.LEAF).
-SAMPLE_OPTIONS = {"cache": True, "nogil": True, "error_model": "numpy", "_nrt": False}
+#: How each law's sample (its ``command``, called by sim.controllers.dispatch.control) and its helpers are
+#: compiled: like the kernels' step functions (sim.core.integrator.LEAF: strict arithmetic, no GIL, no
+#: reference counting, for a sample allocates nothing), and on their own and cached, so that one compile
+#: serves every model (inlined into ``control`` the nine laws took 8 s of every new kernel's compilation).
+SAMPLE_OPTIONS = {**LEAF, "cache": True}
 
 DEFAULT_SAMPLE_RATE = 1000.0  # Hz
 DEFAULT_V_LIMIT = VOLTAGE_MAX  # V

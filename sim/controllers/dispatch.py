@@ -12,15 +12,16 @@ from __future__ import annotations
 
 from numba import njit
 
+from ..core.integrator import LEAF
 from . import constant, force_tracking, fuzzy, groundhook, hybrid, lqr, pid, skyhook
 
 #: Length of the work buffer the kernels give the laws (at the end of their discrete state).
 LAW_WORK = fuzzy.WORK_LENGTH
 
 
-# Without reference counting (like the kernels' other step functions, sim.core.integrator.LEAF): it allocates
-# nothing, and with it each call made 16 atomic updates for its 8 array arguments.
-@njit(nogil=True, error_model="numpy", _nrt=False)
+# Compiled like the kernels' other step functions (no reference counting: it allocates nothing, and with it
+# each call made 16 atomic updates for its 8 array arguments); not cached, for n and ng reach it as constants.
+@njit(**LEAF)
 def control(kind, p, table, cstate, meas, x, xg, n, ng, v_limit, ts, vcmd, fc):
     """One sample of the law ``kind`` with parameters ``p`` (layouts: each law's module)."""
     nm = vcmd.shape[0]

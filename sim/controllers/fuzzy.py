@@ -115,7 +115,7 @@ def infer(x, v, gain_x: float = 1.0, gain_v: float = 1.0, points: int = OUTPUT_P
     return piecewise_linear_centroid(u, aggregated).reshape(shape)
 
 
-@njit(nogil=True, error_model="numpy", _nrt=False)
+@njit(**SAMPLE_OPTIONS)
 def _position(val, lo, hi, count):
     """``(i, frac)``: ``val`` (clipped to [lo, hi]) lies between the peaks of sets i and i + 1 of ``count`` evenly
     spaced triangles on [lo, hi], ``frac`` of the way; its memberships are 1 - frac in set i and frac in set i + 1
@@ -127,7 +127,7 @@ def _position(val, lo, hi, count):
     return i, pos - i
 
 
-@njit(nogil=True, error_model="numpy", _nrt=False)
+@njit(**SAMPLE_OPTIONS)
 def _fire(rules, i, j, strength, work, h):
     """Rule (i, j) fires at ``strength``: its output set's strength is the largest of its rules' (max aggregation)."""
     k = h + int(rules[i, j])
@@ -135,24 +135,24 @@ def _fire(rules, i, j, strength, work, h):
         work[k] = strength
 
 
-@njit(nogil=True, error_model="numpy", _nrt=False)
+@njit(**SAMPLE_OPTIONS)
 def _sort2(a, b):
     return (a, b) if a <= b else (b, a)
 
 
-@njit(nogil=True, error_model="numpy", _nrt=False)
+@njit(**SAMPLE_OPTIONS)
 def _area(t0, g0, t1, g1):
     """Area under the line from (t0, g0) to (t1, g1)."""
     return 0.5 * (t1 - t0) * (g0 + g1)
 
 
-@njit(nogil=True, error_model="numpy", _nrt=False)
+@njit(**SAMPLE_OPTIONS)
 def _moment(t0, g0, t1, g1):
     """First moment about t = 0 of the area under the line from (t0, g0) to (t1, g1)."""
     return (t1 - t0) * (g0 * (2.0 * t0 + t1) + g1 * (t0 + 2.0 * t1)) / 6.0
 
 
-@njit(nogil=True, error_model="numpy", _nrt=False)
+@njit(**SAMPLE_OPTIONS)
 def _between_peaks(a, b):
     """Area and first moment over t in [0, 1] of ``max(min(a, 1 - t), min(b, t))``.
 
@@ -193,7 +193,7 @@ def _between_peaks(a, b):
 WORK_LENGTH = 4
 
 
-@njit(nogil=True, error_model="numpy", _nrt=False)
+@njit(**SAMPLE_OPTIONS)
 def mamdani_voltage(x, v, rules, work, at):
     """Exact Mamdani output (V) for inputs already scaled: x in m, v in m/s.
 
