@@ -223,7 +223,7 @@ def run(P, W, T, L, x0, record, out, sumsq, peak, summary):
                     sig[m + NG + i] = gra[i]
                 m += 2 * NG
                 if ENERGY:
-                    kinetic, stored = energies(x, ga, gra, PV)
+                    kinetic, stored = energies(x, ga, PV, aux)
                     sig[m] = kinetic
                     sig[m + 1] = stored
                     sig[m + 2] = x[D0]

@@ -131,7 +131,7 @@ def _deriv(st: Structure, energy: bool) -> list[str]:
     lines = [
         '@njit(cache=True, **LEAF)',
         "def deriv(x, g, r, vcmd, PV, dx, aux):",
-        '    """dx = f(x) with inputs g (values) and r (rates); forces, strokes, rates and valve forces into aux."""',
+        '    """dx = f(x) with inputs g (values) and r (rates); forces, strokes, rates, valve forces (and stored energies) into aux."""',
     ]
     lines += [f"    q{i} = x[{i}]" for i in range(n)]
     lines += [f"    v{i} = x[{n + i}]" for i in range(n)]
@@ -176,6 +176,8 @@ def _deriv(st: Structure, energy: bool) -> list[str]:
     for j, e in enumerate(st.mr):  # the Bouc-Wen relative velocity x' - y': its sign switches the z law
         lines.append(f"    aux[{3 * nf + nm + j}] = sd{e} - yd{j}")
     if energy:
+        # each element's stored energy, for the record's energies() at the same state (the laws once a step)
+        lines += [f"    aux[{3 * nf + 2 * nm + e}] = st{e}" for e in range(nf)]
         lines += _power(st)
     return lines
 
@@ -253,8 +255,12 @@ def _stroke_accel(st: Structure) -> list[str]:
 
 
 def _energies(st: Structure) -> list[str]:
-    """Kinetic energy qd^T M qd / 2 and stored energy (springs and elements) at one state."""
-    n, nm = st.n, st.nm
+    """Kinetic energy qd^T M qd / 2 and stored energy (springs and elements) at one state.
+
+    The elements' stored energies are those ``deriv`` left in ``aux`` at the same state (the record
+    calls this right after it), so that a step evaluates the element laws once for them.
+    """
+    n, nf, nm = st.n, st.nf, st.nm
     lay = plant_layout(st)
     off = {key: lay[f"E_{key}"] for key in ENERGY_MATRICES}
     kinetic = [f"PV[{off['M'] + k}] * x[{n + r}] * x[{n + c}]" for k, (r, c) in enumerate(zip(st.M.rows, st.M.cols))]
@@ -265,27 +271,12 @@ def _energies(st: Structure) -> list[str]:
     stored += [f"PV[{off['Khh'] + k}] * g[{hc + r}] * g[{hc + c}]" for k, (r, c) in enumerate(zip(st.Khh.rows, st.Khh.cols))]
     cross += [f"PV[{off['Bh'] + k}] * x[{r}] * g[{hc + c}]" for k, (r, c) in enumerate(zip(st.Bh.rows, st.Bh.cols))]
     lines = ['@njit(cache=True, **LEAF)',
-             "def energies(x, g, r, PV):",
+             "def energies(x, g, PV, aux):",
              '    """Kinetic and stored energy (J): T = qd^T M qd / 2, V = q^T K q / 2 - q^T B_g xg + xg^T K_gg xg / 2',
-             '    - q^T B_h r + r^T K_hh r / 2 + every element\'s stored energy."""',
+             '    - q^T B_h r + r^T K_hh r / 2 + every element\'s stored energy (from ``deriv`` at this state, in aux)."""',
              f"    kinetic = 0.5 * ({_sum(kinetic)})",
              f"    stored = 0.5 * ({_sum(stored)}) - ({_sum(cross)})"]
-    s_terms = _products(st.S, "PV", lay["S"], lambda r: r, lambda c: f"x[{c}]")
-    sd_terms = _products(st.S, "PV", lay["S"], lambda r: r, lambda c: f"x[{n + c}]")
-    sg_terms = _products(st.Sg, "PV", lay["Sg"], lambda r: r, lambda c: f"g[{c}]")
-    sgd_terms = _products(st.Sg, "PV", lay["Sg"], lambda r: r, lambda c: f"r[{c}]")
-    mr_slot = {e: j for j, e in enumerate(st.mr)}
-    for e, kind in enumerate(st.kinds):
-        law, valve = LAWS[kind]
-        s = _sum(s_terms.get(e, []) + sg_terms.get(e, []))
-        sd = _sum(sd_terms.get(e, []) + sgd_terms.get(e, []))
-        if valve:
-            j = mr_slot[e]
-            lines.append(f"    _, _, _, _, e{e}, _ = {law}({s}, {sd}, x[{2 * n + j}], x[{2 * n + nm + j}], "
-                         f"x[{2 * n + 2 * nm + j}], {_row(lay, e)}, {_bw(lay, j)})")
-        else:
-            lines.append(f"    _, e{e}, _ = {law}({s}, {sd}, {_row(lay, e)})")
-        lines.append(f"    stored += e{e}")
+    lines += [f"    stored += aux[{3 * nf + 2 * nm + e}]" for e in range(nf)]
     lines.append("    return kinetic, stored")
     return lines
 
@@ -299,7 +290,7 @@ def constants(st: Structure, energy: bool, z_exponential: bool = True) -> dict[s
     return {
         "OFF_ROWS": lay["rows"], "OFF_BW": lay["bw"], "OFF_TOP_REF": lay["top_ref"], "ROW_LENGTH": ROW_LENGTH,
         "DAMPER_LENGTH": DAMPER_LENGTH,
-        "N": n, "NF": nf, "NM": nm, "NG": st.ng, "NCH": st.channels, "NX": nx, "NAUX": 3 * nf + 2 * nm,
+        "N": n, "NF": nf, "NM": nm, "NG": st.ng, "NCH": st.channels, "NX": nx, "NAUX": 3 * nf + 2 * nm + (nf if energy else 0),
         "Y0": 2 * n, "Z0": 2 * n + nm, "U0": 2 * n + 2 * nm, "D0": 2 * n + 3 * nm, "W0": 2 * n + 3 * nm + 2,
         "NSIG": n_signals, "ENERGY": energy, "Z_EXPONENTIAL": z_exponential,
         "MR": st.mr, "TIRES": st.tires, "IS_STRUT": tuple(k in STRUT_KINDS for k in st.kinds),
