@@ -28,6 +28,7 @@ import importlib.util
 import os
 import re
 import shlex
+import stat
 import sys
 from pathlib import Path
 from types import ModuleType
@@ -122,11 +123,22 @@ def search_path() -> list[Path]:
 
 def find(name: str) -> Path | None:
     """The generated module of model ``name``, searched along :func:`search_path`."""
+    located = _locate(name)
+    return None if located is None else Path(located[0])
+
+
+def _locate(name: str) -> tuple[str, os.stat_result] | None:
+    """:func:`find`'s path (as a string) and its stat (one system call per directory: every run asks)."""
     if not _NAME.fullmatch(name):
         return None
     for directory in search_path():
-        if directory is not None and (directory / f"{name}.py").is_file():
-            return directory / f"{name}.py"
+        path = os.path.join(directory, name + ".py")
+        try:
+            info = os.stat(path)
+        except OSError:
+            continue
+        if stat.S_ISREG(info.st_mode):
+            return path, info
     return None
 
 
@@ -138,12 +150,12 @@ def load(name: str) -> ModuleType | None:
     EditedModuleError
         If the module's text does not match the hash in its header.
     """
-    path = find(name)
-    if path is None:
+    located = _locate(name)
+    if located is None:
         return None
-    stat = path.stat()
-    key = (str(path), stat.st_mtime_ns, stat.st_size)
+    key = (located[0], located[1].st_mtime_ns, located[1].st_size)
     if key not in _loaded:
+        path = Path(located[0])
         text = path.read_text(encoding="utf-8", errors="replace")
         if not is_intact(text):
             raise EditedModuleError(path, name)

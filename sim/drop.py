@@ -24,8 +24,9 @@ Initial state (:func:`initial_state`), from the model description alone:
 from __future__ import annotations
 
 import logging
+import math
 from dataclasses import dataclass, replace
-from functools import cached_property
+from functools import cached_property, lru_cache
 
 import numpy as np
 
@@ -41,7 +42,7 @@ from .force_elements import C_MAX, KIND, MR_STRUT, OLEO, TIRE
 from .model import NumericModel, load_generated
 from .mr_damper import VOLTAGE_MAX
 from .parameters import ModelParameters
-from .records import SignalTable, derived_signals, require_memory, require_steps
+from .records import SignalTable, derived_columns, require_memory, require_steps
 from .records import signal_names as record_names
 
 logger = logging.getLogger(__name__)
@@ -149,16 +150,33 @@ class DropSetup:
     def nf(self) -> int:
         return len(self.forces)
 
+    @cached_property
+    def records(self) -> tuple[list[str], list[tuple[str, str, int]]]:
+        """The names the kernel records (sim.records), and the drop-test columns derived from them
+        (sim.records.derived_columns); computed once per setup."""
+        names = [n for n, _ in record_names(self.model, energy=True)]
+        return names, derived_columns(names, self.forces, self.force_kinds)
+
+    @cached_property
+    def initial_states(self) -> dict[tuple[float, float, float, float], np.ndarray]:
+        """:func:`initial_state` per (sink, pitch, roll, clearance), kept as the drops ask for them."""
+        return {}
+
+    @cached_property
+    def signals(self) -> list[tuple[str, str]]:
+        """:func:`signal_names` of this setup, computed once (callers must not change it)."""
+        return signal_names(self)
+
     def of_kind(self, *codes: int) -> list[int]:
         return [i for i in range(self.nf) if self.rows[i, KIND] in codes]
 
-    @property
-    def struts(self) -> list[int]:
-        return self.of_kind(*STRUT_KINDS)
+    @cached_property
+    def struts(self) -> tuple[int, ...]:
+        return tuple(self.of_kind(*STRUT_KINDS))
 
-    @property
-    def tires(self) -> list[int]:
-        return self.of_kind(TIRE)
+    @cached_property
+    def tires(self) -> tuple[int, ...]:
+        return tuple(self.of_kind(TIRE))
 
     @property
     def mr(self) -> list[int]:
@@ -220,6 +238,13 @@ def roll_angle(drop: DropSetup, degrees: float) -> float:
 def initial_state(drop: DropSetup, case: DropCase) -> np.ndarray:
     """The kernel state at touchdown: the position of sim.equilibrium.touchdown_position with every
     weight-carrying coordinate moving down at the sink speed, each MR valve relaxed (y = s, z = 0, u = 0)."""
+    key = (case.sink, case.pitch, case.roll, case.clearance)
+    if key not in drop.initial_states:
+        drop.initial_states[key] = _initial_state(drop, case)
+    return drop.initial_states[key].copy()
+
+
+def _initial_state(drop: DropSetup, case: DropCase) -> np.ndarray:
     n = drop.n
     try:
         q = touchdown_position(drop.params, drop.model, case.pitch, case.roll, case.clearance)
@@ -261,11 +286,7 @@ def law(name: str, drop: DropSetup, gains=None) -> Controller:
 def signal_names(drop: DropSetup) -> list[tuple[str, str]]:
     """(name, unit) of every signal of a drop: the kernel's records (sim.records), then each tire's
     and strut's compression and push."""
-    out = record_names(drop.model, energy=True)
-    for f, kind in zip(drop.forces, drop.force_kinds):
-        if kind in ("tire", "oleo", "mr_strut"):
-            out += [(f"compression_{f}", "m"), (f"push_{f}", "N")]
-    return out
+    return record_names(drop.model, energy=True) + [(n, u) for n, u, _ in drop.records[1]]
 
 
 @dataclass
@@ -389,13 +410,14 @@ def run_drops(drop: DropSetup, cases: list[DropCase], laws: list[Controller], du
     state.
     """
     for value, what in ((duration, "duration"), (dt, "dt"), (record_rate, "record rate")):
-        if not (np.isfinite(value) and value > 0):
+        if not (math.isfinite(value) and value > 0):
             raise DropError(f"{what} = {value!r}: must be a positive finite number")
-    if any(not (np.isfinite(c.sink) and c.sink >= 0) for c in cases):
+    if any(not (math.isfinite(c.sink) and c.sink >= 0) for c in cases):
         raise DropError(f"sink speeds {[c.sink for c in cases]}: each must be a finite number >= 0 m/s")
-    logger.debug("drops of %s: sinks %s m/s x laws %s, %g s at dt %g s", drop.model.name,
-                 [c.sink for c in cases], [c.name for c in laws], duration, dt)
-    if any(not (np.isfinite(c.clearance) and c.clearance >= 0) for c in cases):
+    if logger.isEnabledFor(logging.DEBUG):
+        logger.debug("drops of %s: sinks %s m/s x laws %s, %g s at dt %g s", drop.model.name,
+                     [c.sink for c in cases], [c.name for c in laws], duration, dt)
+    if any(not (math.isfinite(c.clearance) and c.clearance >= 0) for c in cases):
         raise DropError(f"clearances {[c.clearance for c in cases]}: each must be a finite number >= 0 m")
     for c in cases:
         if max(abs(c.pitch), abs(c.roll)) > MAX_ATTITUDE:
@@ -413,7 +435,7 @@ def run_drops(drop: DropSetup, cases: list[DropCase], laws: list[Controller], du
     if n_steps // rec_every < 2:
         raise DropError(f"duration = {duration:g} s is shorter than two record intervals ({rec_every * dt:g} s "
                         f"each at dt = {dt:g} s): a drop needs a longer --duration")
-    names = signal_names(drop)
+    names = drop.signals
     require_memory(len(cases) * len(laws) * (n_steps // rec_every + 1) * len(names) * 8.0,
                    "recording these drops", "shorten --duration or run fewer cases")
     st = drop.structure
@@ -433,8 +455,8 @@ def run_drops(drop: DropSetup, cases: list[DropCase], laws: list[Controller], du
                 raise DropError(f"zero-lift attitude: model '{drop.name}' has no attitude hold ([attitude_hold]), so "
                                 "its lift cannot follow the attitude")
             try:
-                channels[key] = inputs_for(runway, st.ng, setups[c.lift].model.lift_factor, dt, n_steps,
-                                           lift_speed=lift_speed, held=held, zero_lift=c.zero_lift)
+                channels[key] = _inputs(runway, st.ng, setups[c.lift].model.lift_factor, dt, n_steps, lift_speed,
+                                        tuple(held), c.zero_lift)
             except ValueError as err:
                 raise DropError(str(err)) from None
     inputs = {k: channels[key] for k, key in enumerate(keys)}
@@ -446,22 +468,52 @@ def run_drops(drop: DropSetup, cases: list[DropCase], laws: list[Controller], du
     kernel_laws = [core.Law(sized[k][m].kernel_kind(), np.ascontiguousarray(sized[k][m].kernel_params(st.nm), float),
                             np.ascontiguousarray(sized[k][m].kernel_table(), float), float(sized[k][m].v_limit))
                    for k, m in pairs]
+    base, derived = drop.records
     outputs = core.run_batch(st, [plants[cases[k].lift] for k, _ in pairs], [inputs[k] for k, _ in pairs],
-                             steps, kernel_laws, x0, energy=True, record=True, z_exponential=z_exponential)
-    t = np.arange(n_steps // rec_every + 1) * rec_every * dt
+                             steps, kernel_laws, x0, energy=True, record=True, z_exponential=z_exponential,
+                             extra_columns=len(derived))
+    t = _record_times(n_steps // rec_every + 1, rec_every * dt)
     results = []
-    base = [n for n, _ in record_names(drop.model, energy=True)]
+    signal_list, unit_list = [n for n, _ in names], [u for _, u in names]  # shared by this call's results
     for (k, m), out in zip(pairs, outputs):
         this = setups[cases[k].lift]
         if not out.ok:
             raise DropError(core.diverged_message(st, True, out.status, dt, f"drop ({cases[k].label}, law "
                                                   f"{laws[m].name})").replace("run diverged", "drop diverged"))
-        extra, _, cols = derived_signals(base, out.records, drop.forces, drop.force_kinds)
-        result = DropResult(this, cases[k], laws[m].name, t, np.hstack([out.records, cols]),
-                            [n for n, _ in names], [u for _, u in names], out.summary)
+        for j, (_, _, source) in enumerate(derived):  # the drop-test columns, in the kernel's spare ones
+            np.negative(out.records[:, source], out=out.records[:, len(base) + j])
+        result = DropResult(this, cases[k], laws[m].name, t, out.records, signal_list, unit_list, out.summary)
         _require_contact(result, duration)
         results.append(result)
     return results
+
+
+@lru_cache(maxsize=16)
+def _record_times(samples: int, interval: float) -> np.ndarray:
+    """The record's times, s (read-only: every drop of that length shares them)."""
+    t = np.arange(samples) * interval
+    t.setflags(write=False)
+    return t
+
+
+#: How many samplings of a flat platform :func:`_inputs` keeps (oldest dropped first).
+PLATFORMS_KEPT = 16
+_platforms: dict[tuple, core.Inputs] = {}
+
+
+def _inputs(runway, inputs: int, lift: float, dt: float, n_steps: int, lift_speed, held: tuple,
+            zero_lift: float | None) -> core.Inputs:
+    """The kernel inputs of a drop (sim.core.inputs.inputs_for); a flat platform's (``runway`` None) are kept,
+    since a tuning or a batch of drops asks for the same ones every run.  Shared: the kernel only reads them."""
+    key = (inputs, lift, dt, n_steps, lift_speed, held, zero_lift) if runway is None else None
+    if key in _platforms:
+        return _platforms[key]
+    sampled = inputs_for(runway, inputs, lift, dt, n_steps, lift_speed=lift_speed, held=held, zero_lift=zero_lift)
+    if key is not None:
+        if len(_platforms) >= PLATFORMS_KEPT:
+            del _platforms[next(iter(_platforms))]
+        _platforms[key] = sampled
+    return sampled
 
 
 def _require_contact(result: "DropResult", duration: float) -> None:
@@ -484,7 +536,7 @@ def _sized_laws(drop, cases, laws, steps, plants, inputs, x0, z_exponential) -> 
     starts = np.array([x0[k * len(laws)] for k in range(len(cases))])
     runs = core.run_batch(st, [plants[c.lift] for c in cases], [inputs[k] for k in range(len(cases))], steps, [passive],
                           starts, energy=True, record=True, z_exponential=z_exponential)
-    names = [n for n, _ in record_names(drop.model, energy=True)]
+    names = drop.records[0]
     mr = [drop.forces[e] for e in st.mr]
     for k, out in enumerate(runs):
         if not out.ok:

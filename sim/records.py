@@ -21,6 +21,7 @@ own (:func:`derived_signals`): ``compression_f = -stroke_f`` and
 
 from __future__ import annotations
 
+import functools
 import json
 import os
 from dataclasses import dataclass, field
@@ -61,15 +62,20 @@ def signal_names(model, energy: bool = False) -> list[tuple[str, str]]:
     return out
 
 
-def derived_signals(names: list[str], data: np.ndarray, forces, kinds) -> tuple[list[str], list[str], np.ndarray]:
-    """The drop-test columns of every tire and strut: ``compression_f`` (m) and ``push_f`` (N)."""
-    extra_names, extra_units, cols = [], [], []
+def derived_columns(names: list[str], forces, kinds) -> list[tuple[str, str, int]]:
+    """The drop-test columns of every tire and strut, as (name, unit, index in ``names`` of the recorded
+    signal each negates): ``compression_f`` (m) = -``stroke_f``, ``push_f`` (N) = -``force_f``."""
+    out = []
     for f, kind in zip(forces, kinds):
         if kind in TOUCHDOWN_KINDS:
-            extra_names += [f"compression_{f}", f"push_{f}"]
-            extra_units += ["m", "N"]
-            cols += [-data[:, names.index(f"stroke_{f}")], -data[:, names.index(f"force_{f}")]]
-    return extra_names, extra_units, (np.column_stack(cols) if cols else np.zeros((len(data), 0)))
+            out += [(f"compression_{f}", "m", names.index(f"stroke_{f}")), (f"push_{f}", "N", names.index(f"force_{f}"))]
+    return out
+
+
+def derived_signals(names: list[str], data: np.ndarray, forces, kinds) -> tuple[list[str], list[str], np.ndarray]:
+    """The drop-test columns of every tire and strut (:func:`derived_columns`): names, units and values."""
+    columns = derived_columns(names, forces, kinds)
+    return [n for n, _, _ in columns], [u for _, u, _ in columns], -data[:, [i for _, _, i in columns]]
 
 
 def rms_and_peak(data: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -202,11 +208,19 @@ def require_steps(n_steps: float, what: str, advice: str) -> None:
                           f"(hours of computing): {advice}")
 
 
+@functools.cache
+def _machine_memory() -> int | None:
+    """Bytes of physical memory (None where the system does not say)."""
+    try:
+        return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError, AttributeError):
+        return None
+
+
 def require_memory(n_bytes: float, what: str, advice: str) -> None:
     """Refuse work whose arrays (``n_bytes``) would need more than MEMORY_FRACTION of this machine's memory."""
-    try:
-        total = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
-    except (ValueError, OSError, AttributeError):
+    total = _machine_memory()
+    if total is None:
         return
     if n_bytes > MEMORY_FRACTION * total:
         raise MrgearError(f"{what} needs {n_bytes / 2 ** 30:.1f} GiB of memory, more than half of this machine's "

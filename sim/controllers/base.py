@@ -106,7 +106,9 @@ class Controller:
 
 def per_gear(value, n_forces: int, what: str) -> np.ndarray:
     """A scalar or one value per MR element, as an array of length n_forces."""
-    arr = np.broadcast_to(np.asarray(value, dtype=float), (n_forces,)) if np.ndim(value) == 0 else np.asarray(value, float)
+    if np.ndim(value) == 0:
+        return np.full(n_forces, float(value))
+    arr = np.asarray(value, float)
     if arr.shape != (n_forces,):
         raise ControllerError(f"{what}: expected 1 or {n_forces} values, got {np.shape(value)}")
     return np.array(arr)

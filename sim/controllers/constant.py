@@ -32,9 +32,9 @@ class ConstantVoltage(Controller):
 
     @property
     def name(self) -> str:  # type: ignore[override]
-        if np.all(np.asarray(self.voltage) == 0):
-            return "passive"
-        return f"constant:{float(self.voltage):g}" if np.ndim(self.voltage) == 0 else "constant"
+        if np.ndim(self.voltage) == 0:
+            return "passive" if float(self.voltage) == 0 else f"constant:{float(self.voltage):g}"
+        return "passive" if np.all(np.asarray(self.voltage) == 0) else "constant"
 
     def kernel_kind(self) -> int:
         return KIND

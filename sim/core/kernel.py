@@ -240,12 +240,14 @@ def n_signals(st: Structure, energy: bool) -> int:
 
 def run_batch(st: Structure, plants: Sequence[Plant], inputs: Sequence[Inputs], steps: Steps, laws: Sequence[Law],
               x0: np.ndarray, energy: bool, record: bool, z_exponential: bool = True,
-              threads: int | None = None) -> list[RunOutput]:
+              threads: int | None = None, extra_columns: int = 0) -> list[RunOutput]:
     """Run ``len(x0)`` runs; run b uses ``plants[b]``, ``inputs[b]``, ``laws[b]`` and ``x0[b]``.
 
     Lists of length one are shared by every run.  Runs go to a thread pool of
     ``threads`` workers (default: the machine's cores); a single run, or
-    ``threads=1``, runs in the calling thread.
+    ``threads=1``, runs in the calling thread.  ``extra_columns``: the records get
+    that many more columns after the kernel's signals, left for the caller to fill
+    (derived signals without a copy of the whole record).
     """
     kernel = load_kernel(st, energy, z_exponential)
     runs = len(x0)
@@ -254,7 +256,7 @@ def run_batch(st: Structure, plants: Sequence[Plant], inputs: Sequence[Inputs], 
     pick = lambda seq, b: seq[b] if len(seq) > 1 else seq[0]  # noqa: E731
 
     def one(b: int) -> RunOutput:
-        out = np.empty((nrec, nsig)) if record else np.empty((1, nsig))
+        out = np.empty((nrec, nsig + extra_columns)) if record else np.empty((1, nsig))
         sumsq = np.zeros(nsig)
         peak = np.zeros(nsig)
         summary = np.zeros((st.nf, len(SUMMARY_COLUMNS)))
