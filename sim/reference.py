@@ -38,7 +38,8 @@ class ReferenceRun:
 class _Plant:
     """The model's right-hand side and outputs in numpy (states: q, qd, then y, z, u of each MR element)."""
 
-    def __init__(self, params: ModelParameters, runway, voltages, lift: float | None, held=()):
+    def __init__(self, params: ModelParameters, runway, voltages, lift: float | None, held=(),
+                 lift_speed: tuple[float, float] | None = None, zero_lift: float | None = None):
         self.params = params
         self.held = tuple(held)  # sim.attitude.AttitudeSchedule of each held reference (an attitude hold's)
         self.model = m = params.numeric()
@@ -48,9 +49,48 @@ class _Plant:
         self.Minv = np.linalg.inv(m.M)
         self.runway = runway
         self.voltages = np.broadcast_to(np.asarray(voltages, float), (self.nm,))
-        self.Q = m.Q_gravity + (m.lift_factor if lift is None else lift) * m.Q_lift
+        self.lift0 = m.lift_factor if lift is None else lift
+        self.lift_speed, self.zero_lift = lift_speed, zero_lift
+        self._check_lift()
+        self.Q = m.Q_gravity + self.lift0 * m.Q_lift  # the load with a constant lift factor
         self.valves = [params.damper_of(m.forces[i]) for i in self.mr]
         self.eta = np.array([v.eta for v in self.valves])
+
+    def _check_lift(self) -> None:
+        if self.lift_speed is not None and not self.lift_speed[0] > 0:
+            raise MrgearError(f"speed {self.lift_speed[0]!r} m/s: lift that follows the speed needs a positive speed "
+                              "at t = 0")
+        if self.zero_lift is not None:
+            if not self.held:
+                raise MrgearError("a lift that follows the attitude needs an attitude hold ([attitude_hold])")
+            nose_up = abs(self.held[0].start)  # the touchdown attitude, nose up
+            if not nose_up - self.zero_lift > 0:
+                raise MrgearError(f"zero-lift attitude {np.degrees(self.zero_lift):.3g} deg: must lie below the "
+                                  f"touchdown attitude {np.degrees(nose_up):.3g} deg nose up")
+
+    def lift_factor(self, t: float) -> float:
+        """The lift factor at t, written here on its own (the core samples sim.core.inputs' schedules).
+
+        The parameter file's factor (or the given one), times (V(t) / V(0))^2 with V = V(0) + a t, never
+        below zero, when it follows the speed; times (a(t) - a0) / (a(0) - a0), a(t) the first held attitude
+        nose up and a0 the zero-lift attitude, when it follows the attitude.
+        """
+        factor = self.lift0
+        if self.lift_speed is not None:
+            speed0, acceleration = self.lift_speed
+            factor *= (max(speed0 + acceleration * t, 0.0) / speed0) ** 2
+        if self.zero_lift is not None:
+            schedule = self.held[0]
+            nose_up = 1.0 if schedule.start >= 0 else -1.0  # a touchdown lands nose up
+            attitude = nose_up * float(schedule.values(np.array([t]))[0][0])
+            factor *= (attitude - self.zero_lift) / (nose_up * schedule.start - self.zero_lift)
+        return factor
+
+    def load(self, t: float) -> np.ndarray:
+        """Gravity and lift on the coordinates at t."""
+        if self.lift_speed is None and self.zero_lift is None:
+            return self.Q
+        return self.model.Q_gravity + self.lift_factor(t) * self.model.Q_lift
 
     def ground(self, t):
         if self.runway is None or self.model.inputs == ():
@@ -91,7 +131,7 @@ class _Plant:
         n, m = self.n, self.model
         q, qd = x[:n], x[n:2 * n]
         _, _, F, yd, zd, xg, xgd = self.forces(t, x)
-        qdd = self.Minv @ (-m.K @ q - m.C @ qd + m.B_F @ F + m.B_g @ xg + m.B_gd @ xgd + self.Q)
+        qdd = self.Minv @ (-m.K @ q - m.C @ qd + m.B_F @ F + m.B_g @ xg + m.B_gd @ xgd + self.load(t))
         if self.held:
             r, rd = self.reference(t)
             qdd += self.Minv @ (m.B_h @ r + m.B_hd @ rd)
@@ -143,25 +183,30 @@ class _Plant:
 
 def integrate(params: ModelParameters, x0: np.ndarray, duration: float, runway=None, voltages=0.0,
               lift: float | None = None, t_eval: np.ndarray | None = None, rtol: float = 1e-10, atol: float = 1e-12,
-              method: str = "Radau", max_events: int = 10000, held=()) -> ReferenceRun:
+              method: str = "Radau", max_events: int = 10000, held=(), lift_speed: tuple[float, float] | None = None,
+              zero_lift: float | None = None) -> ReferenceRun:
     """Integrate ``params``' model from ``x0`` (q, qd, y, z, u) for ``duration`` s at constant ``voltages``.
 
     ``runway``: a sim.road runway (None: flat, still ground); ``lift``: the lift factor
     (None: the parameter file's); ``held``: the sim.attitude.AttitudeSchedule of each held
-    reference (a model with an attitude hold; default: held level).  Output at ``t_eval``
-    (default: the solver's steps).
+    reference (a model with an attitude hold; default: held level).  ``lift_speed`` =
+    (speed at t = 0, m/s; acceleration, m/s^2): the lift follows the square of the speed;
+    ``zero_lift`` (rad nose up): it also follows the first held attitude (as sim.drop.run_drops).
+    Output at ``t_eval`` (default: the solver's steps).
     """
     from .attitude import AttitudeSchedule
 
     model = params.numeric()
     held = tuple(held) or (AttitudeSchedule(0.0),) * model.held
-    plant = _Plant(params, runway, voltages, lift, held)
+    plant = _Plant(params, runway, voltages, lift, held, lift_speed, zero_lift)
     events = plant.switches()
     # restart at every jump of the ground and at every smooth join too (a short bump is never stepped over),
     # and where a held attitude starts or stops moving
     joins = getattr(runway, "feature_times", list)
     breaks = [] if runway is None else [b for b in {*runway.breakpoints(), *joins()} if 0 < b < duration]
     breaks = sorted(set(breaks) | {b for h in held for b in h.breakpoints() if 0 < b < duration})
+    if lift_speed is not None and lift_speed[1] < 0 and 0 < -lift_speed[0] / lift_speed[1] < duration:
+        breaks = sorted(set(breaks) | {-lift_speed[0] / lift_speed[1]})  # the speed, and the lift, reach zero
     edges = [0.0] + sorted(breaks) + [duration]
     x = np.asarray(x0, float).copy()
     times, states, switched = [], [], []
@@ -248,14 +293,19 @@ def simulate_reference(params: ModelParameters, scenario: Scenario, controller: 
 
 
 def reference_drop(drop, case, voltage: float = 0.0, duration: float = 1.0, t_eval: np.ndarray | None = None,
-                   rtol: float = 1e-10, atol: float = 1e-12, runway=None):
-    """A drop on the reference solver at a constant ``voltage`` (V); returns ``(t, q, qd)``."""
+                   rtol: float = 1e-10, atol: float = 1e-12, runway=None,
+                   lift_speed: tuple[float, float] | None = None):
+    """A drop on the reference solver at a constant ``voltage`` (V); returns ``(t, q, qd)``.
+
+    ``runway`` and ``lift_speed`` as for sim.drop.run_drops; the case's zero-lift attitude, if it has one,
+    makes the lift follow its held attitude there too.
+    """
     from .drop import initial_state
 
     start = initial_state(drop, case)
     x0 = start[:drop.structure.state_size(False)]
     lift = drop.model.lift_factor if case.lift is None else case.lift
     run = integrate(drop.params, x0, duration, runway, voltage, lift, t_eval=t_eval, rtol=rtol, atol=atol,
-                    held=case.held(drop, start))
+                    held=case.held(drop, start), lift_speed=lift_speed, zero_lift=case.zero_lift)
     n = drop.n
     return run.t, run.x[:, :n], run.x[:, n:2 * n]

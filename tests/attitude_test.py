@@ -164,3 +164,25 @@ def test_the_jet_lands_and_stays_down_when_the_nose_comes_down(model_name, law):
     nose_up = np.degrees(sense * run[setup.model.hold_on])
     assert nose_up.max() <= 6.0 + 1e-9 and nose_up.min() > -1.2  # deg: the nose strut compresses 0.2 m on 9.7 m
     assert summary["energy_balance_rel_err"] < 1e-4
+
+
+def test_the_lift_that_follows_the_attitude_agrees_with_the_reference_solver(rig):
+    """The reference solver has its own lift schedule (sim/reference.py): through the impact and the derotation,
+    with the lift falling as the nose comes down, the core follows it point by point."""
+    from dataclasses import replace
+
+    from mrgear.sim.reference import reference_drop
+
+    setup = D.setup(rig.params)
+    case = D.DropCase(1.5, pitch=0.08, derotation_time=0.1, derotation_rate=0.2, zero_lift=-0.02)
+    # 1.5e-5 m and rad measured at the default step, 3.0e-6 at 0.1 ms: the more heavily loaded tires reach zero push
+    # while still compressed, the kink the core's steps are not cut at (see the test above)
+    for dt, tolerance in ((D.DEFAULT_DT, 3e-5), (1e-4, 5e-6)):
+        [result] = D.run_drops(setup, [case], [D.law("passive", setup)], duration=0.6, dt=dt)
+        t, q, _ = reference_drop(setup, case, duration=0.6, t_eval=result.t)
+        assert np.max(np.abs(result["z"] - q[:, 0])) < tolerance    # m
+        assert np.max(np.abs(result["phi"] - q[:, 1])) < tolerance  # rad
+    _, held_lift, _ = reference_drop(setup, replace(case, zero_lift=None), duration=0.6, t_eval=result.t)
+    assert np.max(np.abs(held_lift[:, 0] - q[:, 0])) > 1e-3  # the falling lift moved the body 100x the tolerance
+    with pytest.raises(MrgearError, match="zero-lift attitude"):
+        reference_drop(setup, replace(case, zero_lift=0.1), duration=0.1)

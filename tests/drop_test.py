@@ -157,3 +157,21 @@ def test_lift_that_follows_the_speed_moves_the_centre_of_mass_as_its_closed_form
     free = r.t < 0.85
     assert np.max(np.abs(zc - expected)[free]) < 1e-9
     assert np.max(np.abs(zc - zc[0])[free]) > 0.19  # the schedule acted: constant lift would not move it
+
+
+def test_lift_that_follows_the_speed_agrees_with_the_reference_solver():
+    """The reference solver's own lift schedule (sim/reference.py), through the touchdown, and to a stop within
+    the run (V = 0 at 0.75 s: the lift is gone, and stays gone)."""
+    from mrgear.sim.drop import DropCase, law, run_drops, setup
+    from mrgear.sim.parameters import load_parameters
+    from mrgear.sim.reference import reference_drop
+
+    drop = setup(load_parameters(None, "droprig"), 1.0)
+    case = DropCase(1.0, clearance=0.05)
+    for v0, a in ((60.0, -6.0), (6.0, -8.0)):
+        [r] = run_drops(drop, [case], [law("passive", drop)], duration=1.0, lift_speed=(v0, a))
+        t, q, _ = reference_drop(drop, case, duration=1.0, t_eval=r.t, lift_speed=(v0, a))
+        for j, name in enumerate(drop.coordinates):
+            assert np.max(np.abs(r[name] - q[:, j])) < 5e-6, (v0, a, name)  # m (1.9e-6 measured), of 0.3 m motions
+    [steady] = run_drops(drop, [case], [law("passive", drop)], duration=1.0)
+    assert np.max(np.abs(steady["z1"] - r["z1"])) > 0.01  # the stopping lift moved the body 500x the tolerance
