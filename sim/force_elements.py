@@ -678,15 +678,39 @@ def valve_springs(x, xd, y, yd, bw):
 # c1 y'^2 + c0 (x' - y')^2 + alpha z (x' - y') (the last, hysteretic, term is the Bouc-Wen
 # element's, which can give back a little).
 
+#: How :func:`tire_law` decides whether the tire is on the ground: by its compression (``CONTACT_AUTO``), or
+#: on one side of a touchdown whatever the compression.  A damped tire's push jumps from 0 to c_t d' there;
+#: a kernel step cut at the touchdown ends its first piece off the ground and starts the second on it, so
+#: that no RK4 stage sees the wrong side (the cut is where the compression, interpolated, crosses zero, and
+#: the compression there is a round-off from zero of either sign).
+CONTACT_AUTO, CONTACT_OFF, CONTACT_ON = 0, 1, 2
+
+
 @njit(inline="always", error_model="numpy")
-def tire_law(s, sd, row):
-    """A tire that can leave the ground: P = max(0, P_el(d) (1 - psi w(d')) + c_t d') while d = -s > 0."""
+def tire_law(s, sd, row, contact=CONTACT_AUTO):
+    """A tire that can leave the ground: P = max(0, P_el(d) (1 - psi w(d')) + c_t d') while d = -s > 0.
+
+    ``contact``: :data:`CONTACT_AUTO` (by d), :data:`CONTACT_OFF` or :data:`CONTACT_ON` (d taken as at least 0).
+    """
     c = -s
     cd = -sd
+    if contact == CONTACT_OFF:
+        return 0.0, 0.0, 0.0
+    if contact == CONTACT_ON:
+        c = max(c, 0.0)
     # off the ground, or just touching and leaving it; just touching and moving in is in contact (the right
     # limit: a run that starts at the moment of touchdown feels the tire's damping from its first step)
-    if c < 0.0 or (c == 0.0 and cd <= 0.0):
+    elif c < 0.0 or (c == 0.0 and cd <= 0.0):
         return 0.0, 0.0, 0.0
+    unclipped, elastic, energy = tire_push(c, cd, row)
+    push = max(0.0, unclipped)
+    return -push, energy, push * cd - elastic * cd
+
+
+@njit(inline="always", error_model="numpy")
+def tire_push(c, cd, row):
+    """A compressed tire's push before the ground's clip at zero, P_el(d) (1 - psi w(d')) + c_t d' (N), with
+    its elastic part (N) and stored energy (J), at compression c >= 0 (m) and its rate cd (m/s)."""
     law = row[T_LAW]
     if law == TIRE_TABLE:
         elastic, energy = table_curve(c, row)
@@ -699,8 +723,21 @@ def tire_law(s, sd, row):
     if cd < 0.0 and row[T_LOSS] != 0.0:  # unloading: (1 - psi) of the loading curve, switched in smoothly
         w = np.tanh(cd / row[T_VH])
         loaded = elastic * (1.0 - row[T_LOSS] * w * w)
-    push = max(0.0, loaded + row[T_C] * cd)
-    return -push, energy, push * cd - elastic * cd
+    return loaded + row[T_C] * cd, elastic, energy
+
+
+@njit(inline="always", error_model="numpy")
+def tire_push_switch(s, sd, row):
+    """The second switch function of :func:`tire_law` (N), beside its compression: the push before the clip.
+
+    It changes sign where a compressed tire's push reaches zero (its damper would pull) or rises from
+    it, a kink of the law.  Off the ground it continues as ``c_t d'``, so that it is continuous where
+    the tire meets or leaves the ground (there the compression switches).
+    """
+    c = -s
+    if c <= 0.0:
+        return row[T_C] * -sd
+    return tire_push(c, -sd, row)[0]
 
 
 @njit(inline="always", error_model="numpy")

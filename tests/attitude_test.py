@@ -105,11 +105,12 @@ def test_the_core_agrees_with_the_reference_solver_through_the_impact_and_the_de
     case = D.DropCase(1.5, pitch=D.nose_up_pitch(setup, 5.0), derotation_time=0.15, derotation_rate=0.3)
     [result] = D.run_drops(setup, [case], [D.law("passive", setup)], duration=0.6)
     t, q, qd = reference_drop(setup, case, duration=0.6, t_eval=result.t)
-    # 4.6e-6 m and rad measured: a tire that leaves the ground with its damper still pushing reaches zero push before
-    # zero penetration, a kink the core's steps are not cut at (the reference's events are)
-    assert np.max(np.abs(result["z"] - q[:, 0])) < 1e-5       # m, of a 0.35 m rebound
-    assert np.max(np.abs(result["phi"] - q[:, 1])) < 1e-5     # rad
-    assert np.max(np.abs(result["phi_vel"] - qd[:, 1])) < 1e-3  # rad/s
+    # 5.0e-8 m and 4.7e-8 rad measured.  It was 4.6e-6 before the core's cut at a damped tire's touchdown told each
+    # side of the cut its side (the push jumps to c_t d' there: one RK4 stage on the wrong side of it was a
+    # first-order error) and a compressed tire's push reaching zero became a switch of its own (a kink).
+    assert np.max(np.abs(result["z"] - q[:, 0])) < 2e-7       # m, of a 0.35 m rebound
+    assert np.max(np.abs(result["phi"] - q[:, 1])) < 2e-7     # rad
+    assert np.max(np.abs(result["phi_vel"] - qd[:, 1])) < 2e-6  # rad/s (4.6e-7 measured)
     summary = result.summary()
     assert summary["energy_balance_rel_err"] < 1e-6  # the hold's work counted as external work
     assert summary["hold_moment_max_Nm"] > 0
@@ -175,14 +176,33 @@ def test_the_lift_that_follows_the_attitude_agrees_with_the_reference_solver(rig
 
     setup = D.setup(rig.params)
     case = D.DropCase(1.5, pitch=0.08, derotation_time=0.1, derotation_rate=0.2, zero_lift=-0.02)
-    # 1.5e-5 m and rad measured at the default step, 3.0e-6 at 0.1 ms: the more heavily loaded tires reach zero push
-    # while still compressed, the kink the core's steps are not cut at (see the test above)
-    for dt, tolerance in ((D.DEFAULT_DT, 3e-5), (1e-4, 5e-6)):
+    # 1.8e-8 m and rad measured at the default step, 5.5e-10 at 0.1 ms (1.5e-5 and 3e-6 before the touchdown sides
+    # and the zero-push switch of the test above)
+    for dt, tolerance in ((D.DEFAULT_DT, 1e-7), (1e-4, 5e-9)):
         [result] = D.run_drops(setup, [case], [D.law("passive", setup)], duration=0.6, dt=dt)
         t, q, _ = reference_drop(setup, case, duration=0.6, t_eval=result.t)
         assert np.max(np.abs(result["z"] - q[:, 0])) < tolerance    # m
         assert np.max(np.abs(result["phi"] - q[:, 1])) < tolerance  # rad
     _, held_lift, _ = reference_drop(setup, replace(case, zero_lift=None), duration=0.6, t_eval=result.t)
-    assert np.max(np.abs(held_lift[:, 0] - q[:, 0])) > 1e-3  # the falling lift moved the body 100x the tolerance
+    assert np.max(np.abs(held_lift[:, 0] - q[:, 0])) > 1e-3  # the falling lift moved the body 1e4 x the tolerance
     with pytest.raises(MrgearError, match="zero-lift attitude"):
         reference_drop(setup, replace(case, zero_lift=0.1), duration=0.1)
+
+
+def test_a_damped_tire_touchdown_is_integrated_on_each_side_of_its_jump(rig):
+    """The nose tire lands at 1.6 m/s with c_t = 500 N s/m: its push jumps from 0 to 800 N.  The core cuts the
+    step there and tells the stage at the cut which side it is on (before: off the ground, after: on it); with
+    the stage left to the round-off sign of the compression there, the body's heave rate was off by
+    (h/6) 800 N / 1000 kg = 6e-6 m/s whatever the step (the cut 46 us into a step at 0.1 and at 0.05 ms)."""
+    from mrgear.sim.reference import reference_drop
+
+    setup = D.setup(rig.params)
+    case = D.DropCase(1.5, pitch=0.08, derotation_time=0.13, derotation_rate=0.2)
+    for dt in (1e-4, 5e-5):
+        [r] = D.run_drops(setup, [case], [D.law("passive", setup)], duration=0.13, dt=dt, record_rate=1 / dt)
+        landed = r.tires_off_ground()["nose_tire"]["first_contact_s"]
+        assert 0.1221 < landed < 0.1222
+        _, _, qd = reference_drop(setup, case, duration=0.13, t_eval=r.t)
+        after = np.searchsorted(r.t, landed + 5e-4)
+        assert abs(r["z_vel"][after] - qd[after, 0]) < 3e-8     # m/s (7.5e-9 and 4.2e-10 measured)
+        assert abs(r["phi_vel"][after] - qd[after, 1]) < 7e-8   # rad/s

@@ -172,6 +172,6 @@ def test_lift_that_follows_the_speed_agrees_with_the_reference_solver():
         [r] = run_drops(drop, [case], [law("passive", drop)], duration=1.0, lift_speed=(v0, a))
         t, q, _ = reference_drop(drop, case, duration=1.0, t_eval=r.t, lift_speed=(v0, a))
         for j, name in enumerate(drop.coordinates):
-            assert np.max(np.abs(r[name] - q[:, j])) < 5e-6, (v0, a, name)  # m (1.9e-6 measured), of 0.3 m motions
+            assert np.max(np.abs(r[name] - q[:, j])) < 5e-6, (v0, a, name)  # m (2.3e-6 measured), of 0.3 m motions
     [steady] = run_drops(drop, [case], [law("passive", drop)], duration=1.0)
     assert np.max(np.abs(steady["z1"] - r["z1"])) > 0.01  # the stopping lift moved the body 500x the tolerance

@@ -74,7 +74,9 @@ def switches(aux, PV, sw):
     for e in range(NF):
         if IS_TIRE[e]:
             sw[m] = -aux[NF + e]
-            m += 1
+            sw[m + 1] = tire_push_switch(aux[NF + e], aux[2 * NF + e],
+                                         PV[OFF_ROWS + e * ROW_LENGTH:OFF_ROWS + (e + 1) * ROW_LENGTH])
+            m += 2
         elif IS_STRUT[e]:
             sw[m] = -aux[NF + e]
             sw[m + 1] = -aux[NF + e] - PV[OFF_ROWS + e * ROW_LENGTH + C_MAX]
@@ -154,13 +156,15 @@ def run(P, W, T, L, x0, record, out, sumsq, peak, summary):
     redo = False      # integrating step k again, cut where a law switched within it
     redone = False    # the step just finished was such a redo: do not look for its switch again
     cut = 0.0         # where, as a fraction of the step
+    cut_tire = -1     # the tire whose touchdown the cut is at (-1: none): its push jumps there
+    contact = np.zeros(NF, np.int64)  # per element, CONTACT_AUTO except on either side of such a cut
     while True:
         j2 = 2 * k
         for c in range(NCH):
             ga[c] = grid[j2, c]
             gra[c] = rate[j2, c]
         # One evaluation at the start of the step serves the controller, the record and RK4's k1.
-        deriv(x, ga, gra, vcmd, PV, k1, aux)
+        deriv(x, ga, gra, vcmd, PV, k1, aux, contact)
         if not redo:
             switches(aux, PV, sw)
             if k > 0 and not redone:
@@ -168,11 +172,13 @@ def run(P, W, T, L, x0, record, out, sumsq, peak, summary):
                 # integrate that step again, cut at the crossing (linear in the switch function), so that
                 # each piece sees a smooth right-hand side and the step keeps its order.
                 cut = 2.0
+                cut_tire = -1
                 for i in range(NSW):
                     if (sw[i] > 0.0) != (sw_prev[i] > 0.0):
                         crossing = sw_prev[i] / (sw_prev[i] - sw[i])
-                        if SWITCH_CUT_MIN < crossing < 1.0 - SWITCH_CUT_MIN:
-                            cut = min(cut, crossing)
+                        if SWITCH_CUT_MIN < crossing < cut and crossing < 1.0 - SWITCH_CUT_MIN:
+                            cut = crossing
+                            cut_tire = SWITCH_TIRE[i] if sw[i] > 0.0 else -1  # a touchdown, not a lift-off
                 if cut < 1.0:
                     k -= 1
                     redo = True
@@ -330,8 +336,15 @@ def run(P, W, T, L, x0, record, out, sumsq, peak, summary):
                     # RK4 on the rest (ETD-RK4 with lam = 0 is RK4): zdot = lam z + N with lam =
                     # d(zdot)/dz frozen at the (sub)step start, clipped at 0, integrated exactly.  At the
                     # step's first (sub)step k1 and lams are those of its start.
+                    # At a tire's touchdown the piece before the cut ends off the ground and the one after
+                    # starts on it (its push jumps): the stage at the cut is told which side it is on.
+                    touchdown_end = cut_tire >= 0 and n_pieces == 2 and piece == 0 and sub == subs - 1
                     if not first_piece:
-                        deriv(x, ga, gra, vcmd, PV, k1, aux)
+                        if cut_tire >= 0 and n_pieces == 2 and piece == 1 and sub == 0:
+                            contact[cut_tire] = CONTACT_ON
+                        deriv(x, ga, gra, vcmd, PV, k1, aux, contact)
+                        if cut_tire >= 0:
+                            contact[cut_tire] = CONTACT_AUTO
                         restart_lams(x, aux, PV, lams)
                     first_piece = False
                     for j in range(NM if Z_EXPONENTIAL else 0):
@@ -342,21 +355,25 @@ def run(P, W, T, L, x0, record, out, sumsq, peak, summary):
                     for j in range(NM if Z_EXPONENTIAL else 0):
                         tmp[Z0 + j] = etd[j, 0] * x[Z0 + j] + etd[j, 1] * k1[Z0 + j]
                         za[j] = tmp[Z0 + j]
-                    deriv(tmp, gb, grb, vcmd, PV, k2, aux)
+                    deriv(tmp, gb, grb, vcmd, PV, k2, aux, contact)
                     for j in range(NM if Z_EXPONENTIAL else 0):
                         k2[Z0 + j] -= lams[j] * tmp[Z0 + j]
                     for i in range(NX):
                         tmp[i] = x[i] + 0.5 * h * k2[i]
                     for j in range(NM if Z_EXPONENTIAL else 0):
                         tmp[Z0 + j] = etd[j, 0] * x[Z0 + j] + etd[j, 1] * k2[Z0 + j]
-                    deriv(tmp, gb, grb, vcmd, PV, k3, aux)
+                    deriv(tmp, gb, grb, vcmd, PV, k3, aux, contact)
                     for j in range(NM if Z_EXPONENTIAL else 0):
                         k3[Z0 + j] -= lams[j] * tmp[Z0 + j]
                     for i in range(NX):
                         tmp[i] = x[i] + h * k3[i]
                     for j in range(NM if Z_EXPONENTIAL else 0):
                         tmp[Z0 + j] = etd[j, 0] * za[j] + etd[j, 1] * (2.0 * k3[Z0 + j] - k1[Z0 + j])
-                    deriv(tmp, gc, grc, vcmd, PV, k4, aux)
+                    if touchdown_end:
+                        contact[cut_tire] = CONTACT_OFF
+                    deriv(tmp, gc, grc, vcmd, PV, k4, aux, contact)
+                    if touchdown_end:
+                        contact[cut_tire] = CONTACT_AUTO
                     for j in range(NM if Z_EXPONENTIAL else 0):
                         k4[Z0 + j] -= lams[j] * tmp[Z0 + j]
                     for j in range(NM if Z_EXPONENTIAL else 0):

@@ -43,7 +43,8 @@ from mrgear.sim.core.integrator import (CAUSE_NONFINITE_RATE, CAUSE_SUBSTEP_CAP,
                                         MAX_GROWTH_PER_STEP, MAX_STIFFNESS_PER_STEP, MAX_SUBSTEPS,
                                         MAX_UNCAPTURED_PER_STEP, STATUS_OK, SWITCH_CUT_MIN, etd_coefficients,
                                         hermite)
-from mrgear.sim.force_elements import C_MAX, mr_damper_law, mr_strut_law, oleo_law, tire_law
+from mrgear.sim.force_elements import (C_MAX, CONTACT_AUTO, CONTACT_OFF, CONTACT_ON, mr_damper_law, mr_strut_law,
+                                       oleo_law, tire_law, tire_push_switch)
 from mrgear.sim.mr_damper import ETA, bouc_wen_dzdz, dzdz_at, step_rates_at, z_saturation
 '''
 
@@ -130,8 +131,11 @@ def _deriv(st: Structure, energy: bool) -> list[str]:
     mr_slot = {e: j for j, e in enumerate(st.mr)}
     lines = [
         '@njit(cache=True, **LEAF)',
-        "def deriv(x, g, r, vcmd, PV, dx, aux):",
-        '    """dx = f(x) with inputs g (values) and r (rates); forces, strokes, rates, valve forces (and stored energies) into aux."""',
+        "def deriv(x, g, r, vcmd, PV, dx, aux, contact):",
+        '    """dx = f(x) with inputs g (values) and r (rates); forces, strokes, rates, valve forces (and stored energies) into aux.',
+        "",
+        "    contact: per element, how a tire decides it is on the ground (sim.force_elements.CONTACT_*).",
+        '    """',
     ]
     lines += [f"    q{i} = x[{i}]" for i in range(n)]
     lines += [f"    v{i} = x[{n + i}]" for i in range(n)]
@@ -159,6 +163,8 @@ def _deriv(st: Structure, energy: bool) -> list[str]:
             lines.append(f"    dx[{y}] = yd{j}")
             lines.append(f"    dx[{z}] = zd{j}")
             lines.append(f"    dx[{u}] = -PV[{lay['bw'] + j * DAMPER_LENGTH + ETA}] * (x[{u}] - vcmd[{j}])")
+        elif kind == "tire":
+            lines.append(f"    F{e}, st{e}, di{e} = {law}(s{e}, sd{e}, {_row(lay, e)}, contact[{e}])")
         else:
             lines.append(f"    F{e}, st{e}, di{e} = {law}(s{e}, sd{e}, {_row(lay, e)})")
     # accelerations: the structural product, non-zeros as code
@@ -295,8 +301,20 @@ def constants(st: Structure, energy: bool, z_exponential: bool = True) -> dict[s
         "NSIG": n_signals, "ENERGY": energy, "Z_EXPONENTIAL": z_exponential,
         "MR": st.mr, "TIRES": st.tires, "IS_STRUT": tuple(k in STRUT_KINDS for k in st.kinds),
         "IS_TIRE": tuple(k == "tire" for k in st.kinds),
-        "NSW": nm + len(st.tires) + 2 * len(st.struts),
+        "NSW": nm + 2 * len(st.tires) + 2 * len(st.struts),
+        "SWITCH_TIRE": _switch_tires(st),
     }
+
+
+def _switch_tires(st: Structure) -> tuple[int, ...]:
+    """Per switch function (in sim.core.template.switches' order), the tire whose touchdown it marks, else -1."""
+    out = [-1] * st.nm
+    for e, kind in enumerate(st.kinds):
+        if kind == "tire":
+            out += [e, -1]  # its compression (a touchdown when it turns positive), then its push
+        elif kind in STRUT_KINDS:
+            out += [-1, -1]
+    return tuple(out)
 
 
 def _constant_lines(values: dict[str, object]) -> list[str]:
