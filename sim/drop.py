@@ -496,24 +496,21 @@ def _record_times(samples: int, interval: float) -> np.ndarray:
     return t
 
 
-#: How many samplings of a flat platform :func:`_inputs` keeps (oldest dropped first).
-PLATFORMS_KEPT = 16
-_platforms: dict[tuple, core.Inputs] = {}
-
-
 def _inputs(runway, inputs: int, lift: float, dt: float, n_steps: int, lift_speed, held: tuple,
             zero_lift: float | None) -> core.Inputs:
     """The kernel inputs of a drop (sim.core.inputs.inputs_for); a flat platform's (``runway`` None) are kept,
-    since a tuning or a batch of drops asks for the same ones every run.  Shared: the kernel only reads them."""
-    key = (inputs, lift, dt, n_steps, lift_speed, held, zero_lift) if runway is None else None
-    if key in _platforms:
-        return _platforms[key]
-    sampled = inputs_for(runway, inputs, lift, dt, n_steps, lift_speed=lift_speed, held=held, zero_lift=zero_lift)
-    if key is not None:
-        if len(_platforms) >= PLATFORMS_KEPT:
-            del _platforms[next(iter(_platforms))]
-        _platforms[key] = sampled
-    return sampled
+    since a tuning or a batch of drops asks for the same ones every run."""
+    if runway is None:
+        return _platform_inputs(inputs, lift, dt, n_steps, lift_speed, held, zero_lift)
+    return inputs_for(runway, inputs, lift, dt, n_steps, lift_speed=lift_speed, held=held, zero_lift=zero_lift)
+
+
+@lru_cache(maxsize=16)
+def _platform_inputs(inputs: int, lift: float, dt: float, n_steps: int, lift_speed, held: tuple,
+                     zero_lift: float | None) -> core.Inputs:
+    """A flat, still platform's kernel inputs.  Shared: the kernel only reads them (and they stay writeable, since
+    numba compiles a read-only array as another type)."""
+    return inputs_for(None, inputs, lift, dt, n_steps, lift_speed=lift_speed, held=held, zero_lift=zero_lift)
 
 
 def _require_contact(result: "DropResult", duration: float) -> None:

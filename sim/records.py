@@ -15,7 +15,7 @@ Every run (taxi, drop, touchdown) records, at its record rate:
   ``energy_stored``, ``energy_dissipated`` and ``work_external`` (J).
 
 The drop-test view of a strut or tire is derived from these, in columns of its
-own (:func:`derived_signals`): ``compression_f = -stroke_f`` and
+own (:func:`derived_columns`): ``compression_f = -stroke_f`` and
 ``push_f = -force_f`` (positive in compression and when pushing).
 """
 
@@ -70,12 +70,6 @@ def derived_columns(names: list[str], forces, kinds) -> list[tuple[str, str, int
         if kind in TOUCHDOWN_KINDS:
             out += [(f"compression_{f}", "m", names.index(f"stroke_{f}")), (f"push_{f}", "N", names.index(f"force_{f}"))]
     return out
-
-
-def derived_signals(names: list[str], data: np.ndarray, forces, kinds) -> tuple[list[str], list[str], np.ndarray]:
-    """The drop-test columns of every tire and strut (:func:`derived_columns`): names, units and values."""
-    columns = derived_columns(names, forces, kinds)
-    return [n for n, _, _ in columns], [u for _, u, _ in columns], -data[:, [i for _, _, i in columns]]
 
 
 def rms_and_peak(data: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
