@@ -691,20 +691,25 @@ def tire_law(s, sd, row, contact=CONTACT_AUTO):
     """A tire that can leave the ground: P = max(0, P_el(d) (1 - psi w(d')) + c_t d') while d = -s > 0.
 
     ``contact``: :data:`CONTACT_AUTO` (by d), :data:`CONTACT_OFF` or :data:`CONTACT_ON` (d taken as at least 0).
+    Returns ``(F, stored, dissipating, switch)``; ``switch`` (N) is the law's second switch function beside
+    the compression: the push before the ground's clip, which changes sign where a compressed tire's push
+    reaches zero (its damper would pull) or rises from it, a kink.  Off the ground it continues as
+    ``c_t d'``, so that it is continuous where the tire meets or leaves the ground (there the compression
+    switches).
     """
     c = -s
     cd = -sd
     if contact == CONTACT_OFF:
-        return 0.0, 0.0, 0.0
+        return 0.0, 0.0, 0.0, row[T_C] * cd
     if contact == CONTACT_ON:
         c = max(c, 0.0)
     # off the ground, or just touching and leaving it; just touching and moving in is in contact (the right
     # limit: a run that starts at the moment of touchdown feels the tire's damping from its first step)
     elif c < 0.0 or (c == 0.0 and cd <= 0.0):
-        return 0.0, 0.0, 0.0
+        return 0.0, 0.0, 0.0, row[T_C] * cd
     unclipped, elastic, energy = tire_push(c, cd, row)
     push = max(0.0, unclipped)
-    return -push, energy, push * cd - elastic * cd
+    return -push, energy, push * cd - elastic * cd, unclipped
 
 
 @njit(inline="always", error_model="numpy")
@@ -724,20 +729,6 @@ def tire_push(c, cd, row):
         w = np.tanh(cd / row[T_VH])
         loaded = elastic * (1.0 - row[T_LOSS] * w * w)
     return loaded + row[T_C] * cd, elastic, energy
-
-
-@njit(inline="always", error_model="numpy")
-def tire_push_switch(s, sd, row):
-    """The second switch function of :func:`tire_law` (N), beside its compression: the push before the clip.
-
-    It changes sign where a compressed tire's push reaches zero (its damper would pull) or rises from
-    it, a kink of the law.  Off the ground it continues as ``c_t d'``, so that it is continuous where
-    the tire meets or leaves the ground (there the compression switches).
-    """
-    c = -s
-    if c <= 0.0:
-        return row[T_C] * -sd
-    return tire_push(c, -sd, row)[0]
 
 
 @njit(inline="always", error_model="numpy")
@@ -799,7 +790,7 @@ def element_force(s, sd, y, z, u, row):
     """
     kind = row[KIND]
     if kind == TIRE:
-        f, stored, diss = tire_law(s, sd, row)
+        f, stored, diss, _ = tire_law(s, sd, row)
         return f, 0.0, 0.0, -f, stored, diss
     if kind == OLEO:
         f, stored, diss = oleo_law(s, sd, row)

@@ -65,7 +65,8 @@ def switches(aux, PV, sw):
     """The switch functions of the element laws at one state: where each changes sign, a law has a kink.
 
     Per MR element the Bouc-Wen relative velocity x' - y' (|x' - y'| in the z law), per tire its
-    penetration of the ground, per strut its compression at the top and at the bottom stop.
+    penetration of the ground and its push before the ground's clip (left in aux by deriv: see
+    sim.force_elements.tire_law), per strut its compression at the top and at the bottom stop.
     """
     m = 0
     for j in range(NM):
@@ -74,8 +75,7 @@ def switches(aux, PV, sw):
     for e in range(NF):
         if IS_TIRE[e]:
             sw[m] = -aux[NF + e]
-            sw[m + 1] = tire_push_switch(aux[NF + e], aux[2 * NF + e],
-                                         PV[OFF_ROWS + e * ROW_LENGTH:OFF_ROWS + (e + 1) * ROW_LENGTH])
+            sw[m + 1] = aux[AUX_PUSH + e]
             m += 2
         elif IS_STRUT[e]:
             sw[m] = -aux[NF + e]

@@ -44,7 +44,7 @@ from mrgear.sim.core.integrator import (CAUSE_NONFINITE_RATE, CAUSE_SUBSTEP_CAP,
                                         MAX_UNCAPTURED_PER_STEP, STATUS_OK, SWITCH_CUT_MIN, etd_coefficients,
                                         hermite)
 from mrgear.sim.force_elements import (C_MAX, CONTACT_AUTO, CONTACT_OFF, CONTACT_ON, mr_damper_law, mr_strut_law,
-                                       oleo_law, tire_law, tire_push_switch)
+                                       oleo_law, tire_law)
 from mrgear.sim.mr_damper import ETA, bouc_wen_dzdz, dzdz_at, step_rates_at, z_saturation
 '''
 
@@ -164,7 +164,8 @@ def _deriv(st: Structure, energy: bool) -> list[str]:
             lines.append(f"    dx[{z}] = zd{j}")
             lines.append(f"    dx[{u}] = -PV[{lay['bw'] + j * DAMPER_LENGTH + ETA}] * (x[{u}] - vcmd[{j}])")
         elif kind == "tire":
-            lines.append(f"    F{e}, st{e}, di{e} = {law}(s{e}, sd{e}, {_row(lay, e)}, contact[{e}])")
+            lines.append(f"    F{e}, st{e}, di{e}, ps{e} = {law}(s{e}, sd{e}, {_row(lay, e)}, contact[{e}])")
+            lines.append(f"    aux[{_aux_push(st, energy) + e}] = ps{e}")  # its push switch, for switches()
         else:
             lines.append(f"    F{e}, st{e}, di{e} = {law}(s{e}, sd{e}, {_row(lay, e)})")
     # accelerations: the structural product, non-zeros as code
@@ -296,7 +297,8 @@ def constants(st: Structure, energy: bool, z_exponential: bool = True) -> dict[s
     return {
         "OFF_ROWS": lay["rows"], "OFF_BW": lay["bw"], "OFF_TOP_REF": lay["top_ref"], "ROW_LENGTH": ROW_LENGTH,
         "DAMPER_LENGTH": DAMPER_LENGTH,
-        "N": n, "NF": nf, "NM": nm, "NG": st.ng, "NCH": st.channels, "NX": nx, "NAUX": 3 * nf + 2 * nm + (nf if energy else 0),
+        "N": n, "NF": nf, "NM": nm, "NG": st.ng, "NCH": st.channels, "NX": nx, "NAUX": _aux_push(st, energy) + nf,
+        "AUX_PUSH": _aux_push(st, energy),
         "Y0": 2 * n, "Z0": 2 * n + nm, "U0": 2 * n + 2 * nm, "D0": 2 * n + 3 * nm, "W0": 2 * n + 3 * nm + 2,
         "NSIG": n_signals, "ENERGY": energy, "Z_EXPONENTIAL": z_exponential,
         "MR": st.mr, "TIRES": st.tires, "IS_STRUT": tuple(k in STRUT_KINDS for k in st.kinds),
@@ -304,6 +306,13 @@ def constants(st: Structure, energy: bool, z_exponential: bool = True) -> dict[s
         "NSW": nm + 2 * len(st.tires) + 2 * len(st.struts),
         "SWITCH_TIRE": _switch_tires(st),
     }
+
+
+def _aux_push(st: Structure, energy: bool) -> int:
+    """Where ``aux`` holds each tire's push switch (sim.force_elements.tire_law), indexed by element: after the
+    forces, strokes, rates, valve forces, Bouc-Wen relative velocities and (with energy accounting) stored
+    energies."""
+    return 3 * st.nf + 2 * st.nm + (st.nf if energy else 0)
 
 
 def _switch_tires(st: Structure) -> tuple[int, ...]:
