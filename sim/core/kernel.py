@@ -38,6 +38,7 @@ import numpy as np
 from .. import code_digest
 from ..errors import MrgearError
 from ..mr_damper import DAMPER_LENGTH
+from .ahead import compile_ahead
 from .integrator import CAUSE_NONFINITE_RATE, CAUSE_SUBSTEP_CAP, MAX_SUBSTEPS, STATUS_OK
 from .structure import Structure, structure
 from .writer import ENERGY_MATRICES, constants, kernel_source, plant_layout
@@ -163,13 +164,20 @@ def load_kernel(st: Structure, energy: bool, z_exponential: bool = True) -> Modu
             tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
             tmp.write_text(text)
             tmp.replace(path)  # atomic: a concurrent process never reads half a kernel
-        name = f"mrgear_kernels.{path.stem}"
-        spec = importlib.util.spec_from_file_location(name, path)
-        module = importlib.util.module_from_spec(spec)
-        sys.modules[name] = module
-        spec.loader.exec_module(module)
+        module = import_kernel_file(path)
+        compile_ahead(module, path)  # a first compile: on two cores
         _loaded[key] = module
         return module
+
+
+def import_kernel_file(path: Path) -> ModuleType:
+    """Import the kernel file ``path`` as module ``mrgear_kernels.<stem>`` (the name numba's cache keys on)."""
+    name = f"mrgear_kernels.{path.stem}"
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    spec.loader.exec_module(module)
+    return module
 
 
 # ------------------------------------------------------------------ arguments

@@ -83,6 +83,44 @@ def switches(aux, PV, sw):
             m += 2
 
 
+@njit(cache=True, **LEAF)
+def law_sample(kind, p, table, cstate, meas, x, xg, v_limit, ts, vcmd, fc):
+    """One sample of the voltage law (sim.controllers.dispatch.control) with this model's N and NG.
+
+    A function of this file, so a cache entry of its own: sim.core.ahead compiles it in a helper
+    process while this one compiles the model's functions (the laws are a quarter of a first compile).
+    """
+    control(kind, p, table, cstate, meas, x, xg, N, NG, v_limit, ts, vcmd, fc)
+
+
+def ahead_signatures():
+    """Every function run() calls, with the argument types it calls it with (see sim.core.ahead).
+
+    The types run() passes: 1-D and 2-D float64 work arrays and slices it allocates (C order),
+    int64 flags, float64 scalars.  A type listed wrong only costs a second compile of that
+    function inside run()'s (tests/ahead_test.py checks that none is compiled twice).
+    """
+    from numba import types as nt
+
+    f1, f2, i1, f, i = nt.float64[::1], nt.float64[:, ::1], nt.int64[::1], nt.float64, nt.int64
+    signatures = {
+        "deriv": (f1, f1, f1, f1, f1, f1, f1, i1),
+        "tops": (f1, f1, f1, f1),
+        "stroke_accel": (f1, f1, f1),
+        "step_need": (f1, f1, f1, f1, f1, f, f1),
+        "restart_lams": (f1, f1, f1, f1),
+        "measure": (f1, f1, f1, f1, f1, f2),
+        "switches": (f1, f1, f1),
+        "law_sample": (i, f1, f2, f1, f2, f1, f1, f, f, f1, f1),
+        "z_saturation": (f1,),
+        "etd_coefficients": (f, f, f2, i),
+        "hermite": (f1, f1, f1, f1, f1, f1, f, f, f1, f1),
+    }
+    if ENERGY:
+        signatures["energies"] = (f1, f1, f1, f1)
+    return signatures
+
+
 @njit(cache=True, nogil=True, fastmath=FASTMATH, error_model="numpy")
 def run(P, W, T, L, x0, record, out, sumsq, peak, summary):
     """Integrate one run from ``x0``; fill ``out`` (if record), ``sumsq``, ``peak`` and ``summary``.
@@ -201,7 +239,7 @@ def run(P, W, T, L, x0, record, out, sumsq, peak, summary):
                 tops(x, PV, top, top_vel)
             if control_due:
                 measure(x, aux, top, top_vel, PV, meas)
-                control(L.kind, law_p, law_table, cstate, meas, x, ga, N, NG, L.v_limit, ts, vcmd, fc)
+                law_sample(L.kind, law_p, law_table, cstate, meas, x, ga, L.v_limit, ts, vcmd, fc)
                 for j in range(NM):  # only the voltage filter's rate depends on the new command
                     k1[U0 + j] = -PV[OFF_BW + j * DAMPER_LENGTH + ETA] * (x[U0 + j] - vcmd[j])
             if record_due:
