@@ -6,7 +6,8 @@ What it measures, on the model given (``--model``) and a drop model (``--drop-mo
   ``--model FILE.toml``) in a new process, into an empty directory;
 * the first command on a fresh machine: ``mrgear simulate`` in a new process with
   an empty kernel cache (generation and compilation included), then the same
-  command again with that cache warm (the start-up a user waits for every time);
+  command again with that cache warm (the start-up a user waits for every time),
+  beside the floor under it: a new process calling a one-line cached numba function;
 * one run of the model's default scenario, passive and with the fuzzy law (the
   ratio of the two), best of ``--repeats``, and its agreement with the scipy
   Radau reference: the largest relative RMS difference over every output;
@@ -96,7 +97,33 @@ def first_command(params: ModelParameters, scenario_file: Path | None) -> dict:
                 raise MrgearError("bench: the timed `mrgear simulate` failed: "
                                   + " ".join((done.stderr.strip().splitlines() or ["?"])[-1:]))
     times["compile_s"] = times["first_command_cold_s"] - times["first_command_warm_s"]
-    return times
+    return times | numba_start()
+
+
+#: A one-line cached numba function: what any command that runs compiled code waits for at least.
+_FLOOR = "import numba\n\n\n@numba.njit(cache=True)\ndef one(x):\n    return x + 1.0\n"
+
+
+def numba_start() -> dict:
+    """Wall time of a new process that imports numba and calls a one-line function from numba's warm cache.
+
+    The floor under the warm first command: Python, numpy and numba imported, numba's registries (scipy's
+    BLAS among them) loaded to install a cached function.
+    """
+    with tempfile.TemporaryDirectory(prefix="mrgear-bench-numba-") as tmp:
+        (Path(tmp) / "floor.py").write_text(_FLOOR)
+        argv = [sys.executable, "-c", "import floor; floor.one(1.0)"]
+        env = dict(os.environ, NUMBA_CACHE_DIR=str(Path(tmp) / "numba"), PYTHONPATH=tmp)
+        best = np.inf
+        for attempt in range(3):  # the first fills the cache
+            t0 = time.perf_counter()
+            done = subprocess.run(argv, env=env, cwd=tmp, capture_output=True, text=True)
+            if attempt:
+                best = min(best, time.perf_counter() - t0)
+            if done.returncode != 0:
+                raise MrgearError("bench: the timed numba start-up failed: "
+                                  + " ".join((done.stderr.strip().splitlines() or ["?"])[-1:]))
+    return {"numba_start_s": best}
 
 
 def derivation(description: str | Path) -> dict:
@@ -223,6 +250,7 @@ ROWS = [("derivation_s", "`mrgear derive` of the model's description, new proces
         ("first_command_cold_s", "first `mrgear simulate`, empty cache (compilation included)", "{:.1f} s"),
         ("first_command_warm_s", "the same command, cache warm (start-up + run)", "{:.2f} s"),
         ("compile_s", "generation and compilation (the difference)", "{:.1f} s"),
+        ("numba_start_s", "a new process calling a one-line function from numba's cache (the floor)", "{:.2f} s"),
         ("single_run_s", "one run of the scenario, passive", "{:.2f} ms"),
         ("fuzzy_run_s", "the same run, fuzzy law", "{:.2f} ms"),
         ("fuzzy_over_passive", "fuzzy / passive", "{:.2f}"),

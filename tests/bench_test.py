@@ -13,3 +13,5 @@ def test_first_command_runs_cold_then_warm():
     times = bench.first_command(load_parameters(None, "aircraft10"), None)
     assert times["first_command_cold_s"] > times["first_command_warm_s"] > 0.0
     assert times["compile_s"] == pytest.approx(times["first_command_cold_s"] - times["first_command_warm_s"])
+    # the floor under the warm command: a new process calling a one-line function from numba's cache
+    assert 0.0 < times["numba_start_s"] < times["first_command_warm_s"]
