@@ -56,8 +56,15 @@ def _helper_enabled() -> bool:
 
 
 def _start_helper(path: Path) -> subprocess.Popen | None:
+    if not sys.executable:  # an embedded interpreter: no Python to start
+        return None
+    from numba.core import config
+
+    env = dict(os.environ)
+    if config.CACHE_DIR:  # where this process's numba caches (set here or by NUMBA_CACHE_DIR): the same
+        env["NUMBA_CACHE_DIR"] = str(config.CACHE_DIR)
     try:
-        return subprocess.Popen([sys.executable, "-m", "mrgear.sim.core.ahead", str(path)],
+        return subprocess.Popen([sys.executable, "-m", "mrgear.sim.core.ahead", str(path)], env=env,
                                 stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
                                 text=True)
     except OSError as exc:
