@@ -28,8 +28,8 @@ if energy:
 else:
     data = mrgear.load_model(model).simulate(controller="fuzzy").data
 after = {name: len(getattr(module, name).signatures) for name in signatures}
-hits = sum(module.law_sample.stats.cache_hits.values())
-print(json.dumps({"before": before, "after": after, "law_sample_cache_hits": hits,
+hits = {name: sum(getattr(module, name).stats.cache_hits.values()) for name in signatures}
+print(json.dumps({"before": before, "after": after, "cache_hits": hits,
                   "records": hashlib.sha256(data.tobytes()).hexdigest()}))
 """
 
@@ -56,11 +56,11 @@ def test_a_first_compile_on_two_cores_compiles_each_function_once(tmp_path, mode
     helper_part = set(ahead.HELPER_FUNCTIONS)
     assert on["before"] == {n: 0 if n in helper_part else 1 for n in names}
     assert on["after"] == {n: 1 for n in names}
-    assert on["law_sample_cache_hits"] == 1  # the helper's compile, loaded
+    assert on["cache_hits"] == {n: 1 if n in helper_part else 0 for n in names}  # the helper's compiles, loaded
     off = _probe(tmp_path / "off", model, energy, helper=False)
     assert off["before"] == {n: 0 for n in names}
     assert off["after"] == {n: 1 for n in names}
-    assert off["law_sample_cache_hits"] == 0
+    assert off["cache_hits"] == {n: 0 for n in names}
     assert on["records"] == off["records"]
 
 

@@ -5,14 +5,15 @@ this class of machine, mostly numba's type inference, in Python) is its ``run`` 
 ``run`` calls.  Those functions do not depend on one another, so before ``run`` is compiled:
 
 * a helper process (``python -m mrgear.sim.core.ahead KERNEL_FILE``) compiles the kernel's
-  ``law_sample`` (every voltage law, about a quarter of the whole) into numba's cache;
+  ``law_sample`` (every voltage law) and its sub-step rule (``step_need``, ``restart_lams``) into
+  numba's cache;
 * this process compiles the model's own functions (``deriv``, ``tops``, ... from the kernel's
   ``ahead_signatures()``), then waits for the helper;
-* ``run``'s compile then finds each of them compiled, ``law_sample`` in the cache.
+* ``run``'s compile then finds each of them compiled, the helper's in the cache.
 
 This happens only when ``run`` has no entry in numba's cache (a first use, or an edit of the model or
 of ``sim/``), on a machine with two cores or more, and unless ``MRGEAR_COMPILE_HELPER=0``.  A helper that
-cannot start or fails changes nothing but the time: ``run``'s compile then compiles ``law_sample`` itself.
+cannot start or fails changes nothing but the time: ``run``'s compile then compiles the helper's part itself.
 The compiled code is the same either way (the same functions, linked the same way).
 """
 
@@ -27,8 +28,9 @@ from types import ModuleType
 
 logger = logging.getLogger(__name__)
 
-#: The kernel functions the helper process compiles (the rest are compiled by the calling process).
-HELPER_FUNCTIONS = ("law_sample",)
+#: The kernel functions the helper process compiles (the rest are compiled by the calling process): the
+#: voltage laws and the sub-step rule's two functions, about half of the functions' compile time.
+HELPER_FUNCTIONS = ("law_sample", "step_need", "restart_lams")
 #: Longest wait for the helper (s): beyond it, it is stopped and ``run``'s compile does its part.
 HELPER_TIMEOUT = 300.0
 

@@ -84,6 +84,81 @@ def switches(aux, PV, sw):
 
 
 @njit(cache=True, **LEAF)
+def record_sample(x, k1, aux, top, top_vel, vcmd, fc, ga, gra, PV, sig, sumsq, peak, out, row, record):
+    """The signals at one record sample into ``sig``, their sums of squares and peaks, and row ``row`` of
+    ``out`` if ``record`` (the columns: sim.records)."""
+    m = 0
+    for i in range(2 * N):
+        sig[m] = x[i]
+        m += 1
+    for i in range(N):
+        sig[m] = k1[N + i]
+        m += 1
+    for e in range(NF):
+        sig[m + e] = aux[NF + e]
+        sig[m + NF + e] = aux[2 * NF + e]
+        sig[m + 2 * NF + e] = aux[e]
+        sig[m + 3 * NF + e] = top[e]
+        sig[m + 4 * NF + e] = top_vel[e]
+    m += 5 * NF
+    for j in range(NM):
+        sig[m + j] = vcmd[j]
+        sig[m + NM + j] = x[U0 + j]
+        sig[m + 2 * NM + j] = fc[j]
+    m += 3 * NM
+    for i in range(NG):
+        sig[m + i] = ga[i]
+        sig[m + NG + i] = gra[i]
+    m += 2 * NG
+    if ENERGY:
+        kinetic, stored = energies(x, ga, PV, aux)
+        sig[m] = kinetic
+        sig[m + 1] = stored
+        sig[m + 2] = x[D0]
+        sig[m + 3] = x[D0 + 1]
+    for i in range(NSIG):
+        sumsq[i] += sig[i] * sig[i]
+        if abs(sig[i]) > peak[i]:
+            peak[i] = abs(sig[i])
+    if record:
+        for i in range(NSIG):
+            out[row, i] = sig[i]
+
+
+@njit(cache=True, **LEAF)
+def summarise(k, dt, n_steps, x, aux, summary, pen_prev, t_off):
+    """Step k into the per-element summary: stroke and force extremes, each tire's contact and lift-offs."""
+    t = k * dt
+    for e in range(NF):
+        s = aux[NF + e]
+        f = aux[e]
+        if s < summary[e, 0]:
+            summary[e, 0] = s
+            if ENERGY:
+                summary[e, 4] = x[W0 + e]
+        summary[e, 1] = max(summary[e, 1], s)
+        summary[e, 2] = min(summary[e, 2], f)
+        summary[e, 3] = max(summary[e, 3], f)
+    for e in TIRES:
+        pen = -aux[NF + e]  # a tire's compression is its penetration of the ground
+        if k > 0 and (pen > 0.0) != (pen_prev[e] > 0.0):
+            crossing = t - dt + dt * pen_prev[e] / (pen_prev[e] - pen)
+            if pen > 0.0:  # touches
+                if summary[e, 5] < 0.0:
+                    summary[e, 5] = crossing
+                else:
+                    summary[e, 6] += crossing - t_off[e]
+            else:  # leaves
+                t_off[e] = crossing
+                summary[e, 7] += 1.0
+        elif k == 0 and pen > 0.0:
+            summary[e, 5] = 0.0
+        pen_prev[e] = pen
+        if k == n_steps and pen <= 0.0 and summary[e, 5] >= 0.0:
+            summary[e, 6] += t - t_off[e]
+
+
+@njit(cache=True, **LEAF)
 def law_sample(kind, p, table, cstate, meas, x, xg, v_limit, ts, vcmd, fc):
     """One sample of the voltage law (sim.controllers.dispatch.control) with this model's N and NG.
 
@@ -111,6 +186,8 @@ def ahead_signatures():
         "restart_lams": (f1, f1, f1, f1),
         "measure": (f1, f1, f1, f1, f1, f2),
         "switches": (f1, f1, f1),
+        "record_sample": (f1, f1, f1, f1, f1, f1, f1, f1, f1, f1, f1, f1, f1, f2, i, nt.boolean),
+        "summarise": (i, f, i, f1, f1, f2, f1, f1),
         "law_sample": (i, f1, f2, f1, f2, f1, f1, f, f, f1, f1),
         "z_saturation": (f1,),
         "etd_coefficients": (f, f, f2, i),
@@ -190,7 +267,7 @@ def run(P, W, T, L, x0, record, out, sumsq, peak, summary):
     t_off = np.zeros(NF)  # when each tire last left the ground
     bp = 0
     n_bp = W.bp_step.shape[0]
-    k = 0
+    k = np.int64(0)  # not the literal 0: summarise() is compiled for an int64 step only
     redo = False      # integrating step k again, cut where a law switched within it
     redone = False    # the step just finished was such a redo: do not look for its switch again
     cut = 0.0         # where, as a fraction of the step
@@ -243,70 +320,9 @@ def run(P, W, T, L, x0, record, out, sumsq, peak, summary):
                 for j in range(NM):  # only the voltage filter's rate depends on the new command
                     k1[U0 + j] = -PV[OFF_BW + j * DAMPER_LENGTH + ETA] * (x[U0 + j] - vcmd[j])
             if record_due:
-                m = 0
-                for i in range(2 * N):
-                    sig[m] = x[i]
-                    m += 1
-                for i in range(N):
-                    sig[m] = k1[N + i]
-                    m += 1
-                for e in range(NF):
-                    sig[m + e] = aux[NF + e]
-                    sig[m + NF + e] = aux[2 * NF + e]
-                    sig[m + 2 * NF + e] = aux[e]
-                    sig[m + 3 * NF + e] = top[e]
-                    sig[m + 4 * NF + e] = top_vel[e]
-                m += 5 * NF
-                for j in range(NM):
-                    sig[m + j] = vcmd[j]
-                    sig[m + NM + j] = x[U0 + j]
-                    sig[m + 2 * NM + j] = fc[j]
-                m += 3 * NM
-                for i in range(NG):
-                    sig[m + i] = ga[i]
-                    sig[m + NG + i] = gra[i]
-                m += 2 * NG
-                if ENERGY:
-                    kinetic, stored = energies(x, ga, PV, aux)
-                    sig[m] = kinetic
-                    sig[m + 1] = stored
-                    sig[m + 2] = x[D0]
-                    sig[m + 3] = x[D0 + 1]
-                for i in range(NSIG):
-                    sumsq[i] += sig[i] * sig[i]
-                    if abs(sig[i]) > peak[i]:
-                        peak[i] = abs(sig[i])
-                if record:
-                    for i in range(NSIG):
-                        out[k // rec_every, i] = sig[i]
-            t = k * dt
-            for e in range(NF):
-                s = aux[NF + e]
-                f = aux[e]
-                if s < summary[e, 0]:
-                    summary[e, 0] = s
-                    if ENERGY:
-                        summary[e, 4] = x[W0 + e]
-                summary[e, 1] = max(summary[e, 1], s)
-                summary[e, 2] = min(summary[e, 2], f)
-                summary[e, 3] = max(summary[e, 3], f)
-            for e in TIRES:
-                pen = -aux[NF + e]  # a tire's compression is its penetration of the ground
-                if k > 0 and (pen > 0.0) != (pen_prev[e] > 0.0):
-                    crossing = t - dt + dt * pen_prev[e] / (pen_prev[e] - pen)
-                    if pen > 0.0:  # touches
-                        if summary[e, 5] < 0.0:
-                            summary[e, 5] = crossing
-                        else:
-                            summary[e, 6] += crossing - t_off[e]
-                    else:  # leaves
-                        t_off[e] = crossing
-                        summary[e, 7] += 1.0
-                elif k == 0 and pen > 0.0:
-                    summary[e, 5] = 0.0
-                pen_prev[e] = pen
-                if k == n_steps and pen <= 0.0 and summary[e, 5] >= 0.0:
-                    summary[e, 6] += t - t_off[e]
+                record_sample(x, k1, aux, top, top_vel, vcmd, fc, ga, gra, PV, sig, sumsq, peak, out,
+                              k // rec_every, record)
+            summarise(k, dt, n_steps, x, aux, summary, pen_prev, t_off)
             if k == n_steps:
                 break
             for i in range(NX):
