@@ -171,7 +171,10 @@ def load_kernel(st: Structure, energy: bool, z_exponential: bool = True) -> Modu
 
 
 def import_kernel_file(path: Path) -> ModuleType:
-    """Import the kernel file ``path`` as module ``mrgear_kernels.<stem>`` (the name numba's cache keys on)."""
+    """Import the kernel file ``path`` as module ``mrgear_kernels.<stem>``.
+
+    The same name in every process: code numba loads from its cache imports the module it was compiled in.
+    """
     name = f"mrgear_kernels.{path.stem}"
     spec = importlib.util.spec_from_file_location(name, path)
     module = importlib.util.module_from_spec(spec)

@@ -163,7 +163,7 @@ def law_sample(kind, p, table, cstate, meas, x, xg, v_limit, ts, vcmd, fc):
     """One sample of the voltage law (sim.controllers.dispatch.control) with this model's N and NG.
 
     A function of this file, so a cache entry of its own: sim.core.ahead compiles it in a helper
-    process while this one compiles the model's functions (the laws are a quarter of a first compile).
+    process while this one compiles the model's functions.
     """
     control(kind, p, table, cstate, meas, x, xg, N, NG, v_limit, ts, vcmd, fc)
 
