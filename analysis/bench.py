@@ -77,6 +77,17 @@ def _best_of(fn, repeats: int) -> float:
     return best
 
 
+def _timed_run(argv: list[str], what: str, **kwargs) -> float:
+    """Wall time of ``argv`` in a new process (s); a failure is one line: ``what`` and the process's last line."""
+    t0 = time.perf_counter()
+    done = subprocess.run(argv, capture_output=True, text=True, **kwargs)
+    elapsed = time.perf_counter() - t0
+    if done.returncode != 0:
+        raise MrgearError(f"bench: the timed {what} failed: "
+                          + " ".join((done.stderr.strip().splitlines() or ["?"])[-1:]))
+    return elapsed
+
+
 def first_command(params: ModelParameters, scenario_file: Path | None) -> dict:
     """Wall time of ``mrgear simulate`` in a new process: with an empty kernel cache, then with it warm.
 
@@ -90,12 +101,8 @@ def first_command(params: ModelParameters, scenario_file: Path | None) -> dict:
         argv = [sys.executable, "-m", "mrgear.analysis.cli", "simulate", "--model", params.model,
                 "--params", str(params.source), "--scenario", str(scenario)]
         for key in ("cold", "warm"):
-            t0 = time.perf_counter()
-            done = subprocess.run(argv + ["--out", str(Path(tmp) / key)], env=env, capture_output=True, text=True)
-            times[f"first_command_{key}_s"] = time.perf_counter() - t0
-            if done.returncode != 0:
-                raise MrgearError("bench: the timed `mrgear simulate` failed: "
-                                  + " ".join((done.stderr.strip().splitlines() or ["?"])[-1:]))
+            times[f"first_command_{key}_s"] = _timed_run(argv + ["--out", str(Path(tmp) / key)],
+                                                         "`mrgear simulate`", env=env)
     times["compile_s"] = times["first_command_cold_s"] - times["first_command_warm_s"]
     return times | numba_start()
 
@@ -114,15 +121,8 @@ def numba_start() -> dict:
         (Path(tmp) / "floor.py").write_text(_FLOOR)
         argv = [sys.executable, "-c", "import floor; floor.one(1.0)"]
         env = dict(os.environ, NUMBA_CACHE_DIR=str(Path(tmp) / "numba"), PYTHONPATH=tmp)
-        best = np.inf
-        for attempt in range(3):  # the first fills the cache
-            t0 = time.perf_counter()
-            done = subprocess.run(argv, env=env, cwd=tmp, capture_output=True, text=True)
-            if attempt:
-                best = min(best, time.perf_counter() - t0)
-            if done.returncode != 0:
-                raise MrgearError("bench: the timed numba start-up failed: "
-                                  + " ".join((done.stderr.strip().splitlines() or ["?"])[-1:]))
+        _timed_run(argv, "numba start-up", env=env, cwd=tmp)  # fills the cache
+        best = min(_timed_run(argv, "numba start-up", env=env, cwd=tmp) for _ in range(2))
     return {"numba_start_s": best}
 
 
@@ -131,11 +131,7 @@ def derivation(description: str | Path) -> dict:
     into an empty directory (SymPy's energies, Lagrange's equation, code generation)."""
     with tempfile.TemporaryDirectory(prefix="mrgear-bench-derive-") as tmp:
         argv = [sys.executable, "-m", "mrgear.analysis.cli", "--generated", tmp, "derive", str(description)]
-        t0 = time.perf_counter()
-        done = subprocess.run(argv, capture_output=True, text=True)
-        elapsed = time.perf_counter() - t0
-    if done.returncode != 0:
-        raise MrgearError("bench: the timed `mrgear derive` failed: " + " ".join((done.stderr.strip().splitlines() or ["?"])[-1:]))
+        elapsed = _timed_run(argv, "`mrgear derive`")
     return {"derivation_s": elapsed}
 
 

@@ -146,7 +146,7 @@ def compile_ahead(module: ModuleType, path: Path) -> bool:
                     logger.debug("compiling %s ahead failed (%s); left to run's compile", name, exc)
         if helper is not None:
             _finish_helper(helper, time.perf_counter() - t0)
-    finally:  # an interrupt included: the helper's work is of no use then
+    finally:  # always: its pipe and file closed, and the helper stopped if it still runs (an interrupt)
         if helper is not None:
             _stop(helper)
     return True
