@@ -139,3 +139,30 @@ def test_the_api_prints_nothing(tmp_path):
     shown = subprocess.run([sys.executable, "-c", "import logging; logging.basicConfig(level=logging.INFO)\n" + script],
                            capture_output=True, text=True, cwd=tmp_path)
     assert "step 0.00025 s instead of 0.001 s" in shown.stderr and "not shown" in shown.stderr
+
+
+def test_the_process_entry_exits_with_mains_code_and_tunes_only_its_own_process(monkeypatch):
+    """run() (the console script) exits with main()'s code; main() itself leaves the collector alone."""
+    import gc
+    import importlib
+
+    cli_main = importlib.import_module("mrgear.analysis.cli.main")  # the module (the package's `main` is the function)
+    before = gc.get_threshold()
+    monkeypatch.setattr(cli_main, "main", lambda: 3)
+    try:
+        with pytest.raises(SystemExit) as stop:
+            cli_main.run()
+        assert stop.value.code == 3
+        assert gc.get_threshold() == cli_main.COMMAND_GC_THRESHOLD
+        assert gc.get_freeze_count() > 0  # the exit's last collection has nothing left to traverse
+    finally:
+        gc.unfreeze()
+        gc.set_threshold(*before)
+
+
+def test_main_leaves_the_collector_as_it_found_it(tmp_path, capsys):
+    import gc
+
+    before = gc.get_threshold(), gc.get_freeze_count()
+    assert main(["hysteresis", "--out", str(tmp_path / "h")]) == 0
+    assert (gc.get_threshold(), gc.get_freeze_count()) == before

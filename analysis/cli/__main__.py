@@ -1,7 +1,5 @@
 """``python -m mrgear.analysis.cli``: the `mrgear` command."""
 
-import sys
+from .main import run
 
-from .main import main
-
-sys.exit(main())
+run()
