@@ -58,8 +58,8 @@ def test_kernel_law_equals_numpy_inference_everywhere():
 
 def test_kernel_law_is_the_exact_centroid():
     """Against the centroid of the aggregated output sampled at 2 million points (numpy's memberships and
-    strengths; the trapezoids err only in the cells with a kink, by less than 1e-11 V): the kernel's trapezoids
-    between the kinks leave no error but rounding."""
+    strengths; the trapezoids err only in the cells with a kink, by less than 1e-11 V): the kernel's closed
+    form between the output peaks leaves no error but rounding."""
     rng = np.random.default_rng(3)
     x, v = rng.uniform(-1.1, 1.1, 20), rng.uniform(-11.0, 11.0, 20)
     strength = fz.set_strengths(np.clip(x, -1, 1), np.clip(v, -10, 10))
@@ -68,6 +68,28 @@ def test_kernel_law_is_the_exact_centroid():
     for n in range(x.size):
         mu = np.max(np.minimum(strength[:, n, None], sets), axis=0)
         assert fz.exact_voltage(x[n], v[n]) == pytest.approx(fz.piecewise_linear_centroid(u, mu[None])[0], abs=1e-9)
+
+
+def _kink_trapezoids(a, b):
+    """Area and moment of max(min(a, 1 - t), min(b, t)) on [0, 1]: trapezoids between its kinks, sorted by numpy."""
+    t = np.unique(np.clip([0.0, 1.0, 0.5, a, b, 1.0 - a, 1.0 - b], 0.0, 1.0))
+    g = np.maximum(np.minimum(a, 1.0 - t), np.minimum(b, t))
+    t0, t1, g0, g1 = t[:-1], t[1:], g[:-1], g[1:]
+    return (np.sum(0.5 * (t1 - t0) * (g0 + g1)),
+            np.sum((t1 - t0) * (g0 * (2.0 * t0 + t1) + g1 * (t0 + 2.0 * t1)) / 6.0))
+
+
+def test_the_closed_form_between_peaks_is_the_sum_of_trapezoids_between_the_kinks():
+    """Between two output peaks the aggregated output is linear between its kinks: the closed form
+    (fuzzy._between_peaks) is their trapezoids' area and moment, on a grid of strengths and at its corners."""
+    levels = np.concatenate([np.linspace(0.0, 1.0, 41), [0.5 - 1e-12, 0.5 + 1e-12, 1e-15]])
+    for a in levels:
+        for b in levels:
+            area, moment = fz._between_peaks(a, b)
+            want_area, want_moment = _kink_trapezoids(a, b)
+            assert abs(area - want_area) < 1e-15 and abs(moment - want_moment) < 1e-15, (a, b)
+    assert fz._between_peaks(0.0, 0.0) == (0.0, 0.0)  # neither set fires
+    assert fz._between_peaks(1.0, 1.0) == pytest.approx((0.75, 0.375), abs=1e-16)
 
 
 def test_zero_inputs_give_centroid_of_ze():

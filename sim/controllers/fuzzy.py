@@ -136,56 +136,25 @@ def _fire(rules, i, j, strength, work, h):
 
 
 @njit(**SAMPLE_OPTIONS)
-def _sort2(a, b):
-    return (a, b) if a <= b else (b, a)
-
-
-@njit(**SAMPLE_OPTIONS)
-def _area(t0, g0, t1, g1):
-    """Area under the line from (t0, g0) to (t1, g1)."""
-    return 0.5 * (t1 - t0) * (g0 + g1)
-
-
-@njit(**SAMPLE_OPTIONS)
-def _moment(t0, g0, t1, g1):
-    """First moment about t = 0 of the area under the line from (t0, g0) to (t1, g1)."""
-    return (t1 - t0) * (g0 * (2.0 * t0 + t1) + g1 * (t0 + 2.0 * t1)) / 6.0
-
-
-@njit(**SAMPLE_OPTIONS)
 def _between_peaks(a, b):
-    """Area and first moment over t in [0, 1] of ``max(min(a, 1 - t), min(b, t))``.
+    """Area and first moment over t in [0, 1] of ``max(min(a, 1 - t), min(b, t))``, in closed form.
 
     That is the aggregated output between two neighbouring output peaks, in units of their spacing
     (t = 0 at the first), where only the falling edge of the first set (strength ``a``) and the rising
-    edge of the second (strength ``b``) are non-zero.  It is linear between its kinks: where each set
-    reaches its clip level (t = 1 - a, t = b), where the edges cross (t = 1/2) and where a clip meets
-    the other set's edge (t = a, t = 1 - b); the trapezoids between them are exact.
+    edge of the second (strength ``b``) are non-zero.  With A = min(a, 1 - t) and B = min(b, t),
+    max(A, B) = A + B - min(A, B), and min(A, B) = min(c, t, 1 - t) with c = min(a, b): a tent clipped at
+    c, symmetric about t = 1/2 (its moment is half its area).  So, exactly (0 <= a, b <= 1):
+
+    * area = (a - a^2/2) + (b - b^2/2) - tent, with tent = c - c^2 for c < 1/2, else 1/4;
+    * moment = (a/2 - a^2/2 + a^3/6) + (b/2 - b^3/6) - tent/2.
+
+    It is the sum of trapezoids between the function's kinks, without finding and sorting the kinks
+    (tests/fuzzy_test.py checks it against that sum and against scikit-fuzzy).
     """
-    if a == 0.0 and b == 0.0:  # neither set fires: nothing between these peaks
-        return 0.0, 0.0
-    # the five kinks, sorted by a network of compare-exchanges (in [0, 1] already: 0 <= a, b <= 1)
-    p0, p1 = _sort2(1.0 - a, b)
-    p3, p4 = _sort2(a, 1.0 - b)
-    p2 = 0.5
-    p2, p4 = _sort2(p2, p4)
-    p2, p3 = _sort2(p2, p3)
-    p0, p3 = _sort2(p0, p3)
-    p0, p2 = _sort2(p0, p2)
-    p1, p4 = _sort2(p1, p4)
-    p1, p3 = _sort2(p1, p3)
-    p1, p2 = _sort2(p1, p2)
-    g0 = a  # at t = 0 (a <= 1)
-    g1 = max(min(a, 1.0 - p0), min(b, p0))
-    g2 = max(min(a, 1.0 - p1), min(b, p1))
-    g3 = max(min(a, 1.0 - p2), min(b, p2))
-    g4 = max(min(a, 1.0 - p3), min(b, p3))
-    g5 = max(min(a, 1.0 - p4), min(b, p4))
-    g6 = b  # at t = 1
-    area = (_area(0.0, g0, p0, g1) + _area(p0, g1, p1, g2) + _area(p1, g2, p2, g3) + _area(p2, g3, p3, g4)
-            + _area(p3, g4, p4, g5) + _area(p4, g5, 1.0, g6))
-    moment = (_moment(0.0, g0, p0, g1) + _moment(p0, g1, p1, g2) + _moment(p1, g2, p2, g3) + _moment(p2, g3, p3, g4)
-              + _moment(p3, g4, p4, g5) + _moment(p4, g5, 1.0, g6))
+    c = min(a, b)
+    tent = c - c * c if c < 0.5 else 0.25
+    area = a - 0.5 * a * a + b - 0.5 * b * b - tent
+    moment = 0.5 * a - 0.5 * a * a + a * a * a / 6.0 + 0.5 * b - b * b * b / 6.0 - 0.5 * tent
     return area, moment
 
 
