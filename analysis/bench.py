@@ -44,7 +44,7 @@ from .output import atomic_output_dir, markdown_table, write_json
 
 logger = logging.getLogger(__name__)
 
-__all__ = ["run", "measure", "write", "shown", "varied_parameters", "rms_agreement"]
+__all__ = ["run", "measure", "write", "shown", "varied_parameters", "rms_agreement", "machine"]
 
 def varied_parameters(params, runs: int, spread: float = 0.1, seed: int = 0):
     """``runs`` copies with every mass, inertia and stiffness scaled by U(1 - spread, 1 + spread)."""
@@ -209,6 +209,20 @@ def tuning(params: ModelParameters, scenario) -> dict:
     return {"tune_30x50_s": time.perf_counter() - t0}
 
 
+def machine() -> str:
+    """This machine in one line: its processor's name (where the system tells it), cores and Python.
+
+    Timings from two days compare only on the same processor: a virtual machine's host can change.
+    """
+    name = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as info:
+            model = next((line.split(":", 1)[1].strip() for line in info if line.startswith("model name")), "")
+        name = f"{model} ({platform.machine()})" if model else name
+    except OSError:  # no /proc (not Linux): the platform's name
+        pass
+    return f"{name}, {os.cpu_count()} cores, Python {platform.python_version()}"
+
 def measure(params: ModelParameters, batch_runs: int = 200, repeats: int = 20, skip_reference: bool = False,
             tune: bool = False, drop_model: str | None = "droprig_mr", first: bool = True,
             scenario_file: Path | None = None, description: str | Path | None = None,
@@ -221,9 +235,7 @@ def measure(params: ModelParameters, batch_runs: int = 200, repeats: int = 20, s
     """
     model = params.numeric()
     scenario = load_scenario(scenario_file, model)
-    results = {"model": params.model,
-               "machine": f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
-                          f"Python {platform.python_version()}"}
+    results = {"model": params.model, "machine": machine()}
     if first:
         if description is None:
             from mrgear.derive.description import MODELS_DIR

@@ -1,4 +1,4 @@
-"""`mrgear bench`'s first-command timing runs the command a user runs first, in new processes."""
+"""`mrgear bench`: its first-command timing runs the command a user runs first, in new processes; its machine line."""
 
 import pytest
 
@@ -15,3 +15,16 @@ def test_first_command_runs_cold_then_warm():
     assert times["compile_s"] == pytest.approx(times["first_command_cold_s"] - times["first_command_warm_s"])
     # the floor under the warm command: a new process calling a one-line function from numba's cache
     assert 0.0 < times["numba_start_s"] < times["first_command_warm_s"]
+
+
+def test_the_machine_line_names_the_processor_cores_and_python():
+    import os
+    import platform
+
+    line = bench.machine()
+    assert line.endswith(f", {os.cpu_count()} cores, Python {platform.python_version()}")
+    if os.path.exists("/proc/cpuinfo"):  # Linux: the processor's own name, as the system gives it
+        with open("/proc/cpuinfo", encoding="utf-8") as info:
+            names = [ln.split(":", 1)[1].strip() for ln in info if ln.startswith("model name")]
+        if names:
+            assert line.startswith(names[0])
