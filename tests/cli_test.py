@@ -111,6 +111,24 @@ def test_every_command_takes_quiet_and_verbose():
         assert {"--quiet", "--verbose"} <= set(command._option_string_actions), name
 
 
+def test_help_of_mrgear_and_of_every_command_prints_and_exits_0(capsys):
+    """`mrgear --help` (a newcomer's first command, and where every usage error points) and each command's
+    --help: argparse %-formats every help text, so a bare "%" in one had made `mrgear --help` a traceback."""
+    from mrgear.analysis.cli import build_parser
+
+    with pytest.raises(SystemExit) as stop:
+        main(["--help"])
+    assert stop.value.code == 0
+    listing = capsys.readouterr().out
+    sub = next(a for a in build_parser()._actions if isinstance(a, __import__("argparse")._SubParsersAction))
+    for name in sub.choices:
+        assert name in listing, name
+        with pytest.raises(SystemExit) as stop:
+            main([name, "--help"])
+        assert stop.value.code == 0, name
+        assert capsys.readouterr().out.startswith(f"usage: mrgear {name}"), name
+
+
 def test_a_warning_is_one_plain_line_and_the_handler_goes_with_the_command(capsys, monkeypatch):
     import logging
 

@@ -26,7 +26,7 @@ def register(sub) -> None:
     from mrgear.sim.drop import DEFAULT_DT
 
     p = sub.add_parser("landing-loads", help="CS/FAR 25 landing conditions (25.479-25.483): loads per gear, the "
-                                             "25 % drag rule, optionally spin-up and spring-back",
+                                             "25 %% drag rule, optionally spin-up and spring-back",
                        description="Run the landing conditions of a conditions file (level landing with the nose "
                                    "wheel just clear and with every gear together, tail-down, one-gear) on a drop "
                                    "model with each touchdown law; writes per condition, law and gear the maximum "
