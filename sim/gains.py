@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from .controllers import SCHEMAS, controlled_forces
-from .controllers.schema import LawGains, LawSchema
+from .controllers.schema import NO_GAINS_FILE, LawGains, LawSchema
 from .errors import MrgearError
 from .parameters import PARAMS_DIR
 from .tomlfile import read_toml_digest
@@ -119,7 +119,7 @@ def load_gains(path: str | Path | None, model) -> Gains:
     if not path.is_file():
         if explicit:
             raise GainsError(f"{source}: gains file not found")
-        return Gains(f"{source} (none)", controlled_forces(model))
+        return Gains(f"{source}{NO_GAINS_FILE}", controlled_forces(model))
     raw, sha256 = read_toml_digest(path, GainsError)
     unknown = sorted(set(raw) - set(SCHEMAS))
     if unknown:

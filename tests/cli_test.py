@@ -184,3 +184,20 @@ def test_main_leaves_the_collector_as_it_found_it(tmp_path, capsys):
     before = gc.get_threshold(), gc.get_freeze_count()
     assert main(["hysteresis", "--out", str(tmp_path / "h")]) == 0
     assert (gc.get_threshold(), gc.get_freeze_count()) == before
+
+
+def test_pid_without_gains_says_which_file_it_looked_for(tmp_path, capsys):
+    """One line: no --gains and no default file, or a gains file without a [pid] table."""
+    out = str(tmp_path / "run")
+    assert main(["simulate", "--model", "quarter_car_liftoff", "--controller", "pid", "--out", out]) == 1
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "has no PID gains" in err
+    assert err.endswith("no --gains was given and "
+                        f"{Path(__file__).resolve().parent.parent / 'params' / 'quarter_car_liftoff.gains.toml'} "
+                        "does not exist")
+    gains = tmp_path / "g.toml"
+    gains.write_text("# no law\n")
+    assert main(["simulate", "--model", "quarter_car_liftoff", "--controller", "pid", "--gains", str(gains),
+                 "--out", out]) == 1
+    assert capsys.readouterr().err.strip().endswith(f"; {gains} has no [pid] table")
+    assert not (tmp_path / "run").exists()

@@ -21,6 +21,7 @@ from .fuzzy import FuzzyController
 from .groundhook import Groundhook
 from .hybrid import Hybrid
 from .lqr import LQRClipped, design_lqr
+from .schema import NO_GAINS_FILE
 from .pid import PIDHeaviside
 from .schema import LawGains, LawSchema
 from .skyhook import SkyhookContinuous, SkyhookOnOff
@@ -91,7 +92,10 @@ def _pid_without_gains(model, gains):
     try:
         return pid.SPEC.build(model, None)
     except ControllerError as err:
-        raise ControllerError(f"{err} ({gains.source})") from None
+        missing = gains.source.endswith(NO_GAINS_FILE)  # sim.gains: the default file, which does not exist
+        where = (f"no --gains was given and {gains.source.removesuffix(NO_GAINS_FILE)} does not exist" if missing
+                 else f"{gains.source} has no [pid] table")
+        raise ControllerError(f"{err}; {where}") from None
 
 
 __all__ = ["LAWS", "SCHEMAS", "law_names", "spec", "param_length", "build", "Controller", "ControllerError",

@@ -132,7 +132,8 @@ def _build(model, law: LawGains | None) -> PIDHeaviside:
     if law is None:
         raise ControllerError(
             f"model '{model.name}' has no PID gains: run `mrgear tune --law pid` on it (with the same --model and "
-            "--params) and pass its gains.toml with --gains, or write a [pid] section (sim/gains.py)")
+            "--params) and pass its gains.toml with --gains, or write a gains file with a [pid] table (its format: "
+            "sim/gains.py)")
     return PIDHeaviside(gains=tuple(zip(law.column("Kp", forces), law.column("Ki", forces), law.column("Kd", forces))),
                         vmax=law.column("vmax", forces),
                         derivative_tau=law.law_wide.get("derivative_tau", PIDHeaviside.derivative_tau))

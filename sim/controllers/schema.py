@@ -16,6 +16,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+#: What the gains of no file (the default file does not exist) add to that file's name in their ``source``.
+NO_GAINS_FILE = " (none)"
+
 
 @dataclass(frozen=True)
 class LawSchema:
