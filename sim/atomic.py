@@ -153,7 +153,7 @@ def _check_ours(out: Path) -> None:
     if foreign:
         more = f" and {len(foreign) - 1} more" if len(foreign) > 1 else ""
         raise OutputError(f"{out}: {foreign[0]}{more} not written by mrgear (not in {MARKER}'s list of its files); "
-                          f"mrgear replaces {out} as a whole: move them elsewhere first")
+                          f"mrgear replaces {out} as a whole: move {'them' if more else 'it'} elsewhere first")
 
 
 def _immutable(path: Path) -> bool:

@@ -116,7 +116,7 @@ def test_a_users_file_in_a_result_directory_is_refused_and_kept(mine, capsys, ea
     (out / mine).parent.mkdir(exist_ok=True)
     (out / mine).write_text("my own notes")
     assert main([*HYSTERESIS, "--out", str(out)]) == 1
-    _one_error_line(capsys, "hysteresis", mine.split("/")[0], "not written by mrgear", "move them elsewhere")
+    _one_error_line(capsys, "hysteresis", mine.split("/")[0], "not written by mrgear", "move it elsewhere")
     assert (out / mine).read_text() == "my own notes"
     assert {k: v for k, v in _tree(out).items() if k != mine} == before and _beside(out) == []
 
