@@ -145,7 +145,7 @@ def single_runs(params: ModelParameters, scenario, repeats: int, skip_reference:
     if controlled_forces(model):
         from mrgear.sim.gains import load_gains
 
-        fuzzy = build("fuzzy", model, load_gains(None, model), params)
+        fuzzy = build("fuzzy", model, load_gains(None, model, params.source), params)
         fuzzy = sized(fuzzy, params, scenario)  # sized once here, as simulate() would at every call
         simulate(params, scenario, fuzzy)
         out["fuzzy_run_s"] = _best_of(lambda: simulate(params, scenario, fuzzy), repeats)
@@ -202,7 +202,7 @@ def tuning(params: ModelParameters, scenario) -> dict:
     from .tune import pid_template
 
     model = params.numeric()
-    template = pid_template(model, load_gains(None, model))
+    template = pid_template(model, load_gains(None, model, params.source))
     t0 = time.perf_counter()
     tune_pid(params, scenario, PSOSettings(particles=30, iterations=50, seed=0), progress=False, with_de=False,
              template=template)

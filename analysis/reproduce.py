@@ -43,7 +43,8 @@ def _touchdown(out: Path, model_name: str, sink: float, nose_up_deg: float) -> N
 
     params = load_parameters(None, model_name)
     model = params.numeric()
-    droptest.run_touchdown(params, out, sink, nose_up_deg, 0.0, default_laws(model), load_gains(None, model))
+    droptest.run_touchdown(params, out, sink, nose_up_deg, 0.0, default_laws(model),
+                            load_gains(None, model, params.source))
 
 
 def _drops(results: Path, models: dict[str, str], sinks: list[float]) -> None:
@@ -57,7 +58,8 @@ def _drops(results: Path, models: dict[str, str], sinks: list[float]) -> None:
     for sub, name in models.items():
         params = load_parameters(None, name)
         model = params.numeric()
-        droptest.run_droptest(params, results / sub, sinks, default_laws(model), load_gains(None, model))
+        droptest.run_droptest(params, results / sub, sinks, default_laws(model),
+                              load_gains(None, model, params.source))
 
 
 #: How each step runs: (context, the step's directory, its settings) -> None; context holds the paper model's
@@ -109,7 +111,7 @@ def run(out: Path, quick: bool = False) -> None:
     params = load_parameters(None, paper_model)
     note_run(**params.provenance())
     model = params.numeric()
-    gains = load_gains(None, model)
+    gains = load_gains(None, model, params.source)
     context = {"params": params, "scenario": load_scenario(None, model), "gains": gains, "results": out,
                "laws": lambda names: [build(name, model, gains) for name in names],
                "pso": lambda o: PSOSettings(particles=o["particles"], iterations=o["iterations"])}

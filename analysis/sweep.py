@@ -69,7 +69,7 @@ class SweepSetup:
 
         model = params.numeric()
         if not isinstance(gains, Gains):
-            gains = load_gains(gains, model)
+            gains = load_gains(gains, model, params.source)
         return cls(params, gains, duration, model.source_sha256, os.environ.get("MRGEAR_GENERATED_DIR"))
 
     @property

@@ -189,7 +189,8 @@ def load_model(name_or_file: str | Path = DEFAULT_MODEL, params: str | Path | No
     params : str or Path, optional
         Parameter TOML file (default: ``params/<model>.toml``).
     gains : str or Path, optional
-        Controller gains TOML file (default: ``params/<model>.gains.toml`` if it
+        Controller gains TOML file (default: ``<params file stem>.gains.toml``
+        beside the parameter file, else ``params/<model>.gains.toml``, if either
         exists, else no gains: every law with defaults still runs).
 
     Returns
@@ -220,7 +221,7 @@ def load_model(name_or_file: str | Path = DEFAULT_MODEL, params: str | Path | No
     parameters = _described(load_parameters, params, name)
     numeric = _described(parameters.numeric)
     description = name_or_file if str(name_or_file).endswith(".toml") else None
-    return Model(parameters, numeric, load_gains(gains, numeric), description)
+    return Model(parameters, numeric, load_gains(gains, numeric, parameters.source), description)
 
 
 @dataclass(frozen=True)

@@ -1,6 +1,7 @@
 """Gains files: the per-force-element settings of each voltage law, as data.
 
-A gains file (TOML, default ``params/<model>.gains.toml``) has one table per
+A gains file (TOML; default ``<params file stem>.gains.toml`` beside the
+parameter file, else ``params/<model>.gains.toml``) has one table per
 law; per-force-element values sit in a sub-table named after the force
 element, law-wide values in the law's table itself::
 
@@ -30,7 +31,8 @@ from .errors import MrgearError
 from .parameters import PARAMS_DIR
 from .tomlfile import read_toml_digest
 
-__all__ = ["Gains", "GainsError", "LawGains", "LawSchema", "load_gains", "render_gains", "controlled_forces"]
+__all__ = ["Gains", "GainsError", "LawGains", "LawSchema", "load_gains", "render_gains", "controlled_forces",
+           "default_gains_files", "default_gains_file"]
 
 
 class GainsError(MrgearError, ValueError):
@@ -53,8 +55,21 @@ class Gains:
         return self.laws.get(law)
 
 
-def default_gains_file(model: str) -> Path:
-    return PARAMS_DIR / f"{model}.gains.toml"
+def default_gains_files(model: str, params_source: str | Path | None = None) -> tuple[Path, ...]:
+    """Where a command looks for gains without ``--gains``, in order: ``<stem>.gains.toml`` beside the
+    parameter file ``params_source`` (a user's model keeps its files together, as its landing conditions
+    do), then the shipped ``params/<model>.gains.toml`` (the paper's Table 2 for aircraft10, also for a
+    parameter file of the user's)."""
+    shipped = PARAMS_DIR / f"{model}.gains.toml"
+    if params_source is None:
+        return (shipped,)
+    beside = Path(params_source).with_name(f"{Path(params_source).stem}.gains.toml")
+    return (beside,) if beside.resolve() == shipped.resolve() else (beside, shipped)
+
+
+def default_gains_file(model: str, params_source: str | Path | None = None) -> Path | None:
+    """The first of :func:`default_gains_files` that exists, or None."""
+    return next((p for p in default_gains_files(model, params_source) if p.is_file()), None)
 
 
 def _bounded(source: str, where: str, key: str, value, lower: float, upper: float | None) -> float:
@@ -107,19 +122,23 @@ def _law(source: str, law: str, table: dict, forces: tuple[str, ...], coordinate
     return LawGains(law, per_force, law_wide, tables)
 
 
-def load_gains(path: str | Path | None, model) -> Gains:
+def load_gains(path: str | Path | None, model, params_source: str | Path | None = None) -> Gains:
     """Read and check a gains file for ``model`` (a sim.model.NumericModel).
 
-    ``path`` None: ``params/<model>.gains.toml`` if it exists, else no gains
+    ``path`` None: the first of :func:`default_gains_files` (beside the parameter file
+    ``params_source``, then ``params/<model>.gains.toml``) that exists, else no gains
     (every law with defaults still runs; PID asks for a file).
     """
-    explicit = path is not None
-    path = Path(path) if explicit else default_gains_file(model.name)
+    if path is None:
+        found = default_gains_file(model.name, params_source)
+        if found is None:
+            looked = " or ".join(str(p) for p in default_gains_files(model.name, params_source))
+            return Gains(f"{looked}{NO_GAINS_FILE}", controlled_forces(model))
+        path = found
+    path = Path(path)
     source = str(path)
     if not path.is_file():
-        if explicit:
-            raise GainsError(f"{source}: gains file not found")
-        return Gains(f"{source}{NO_GAINS_FILE}", controlled_forces(model))
+        raise GainsError(f"{source}: gains file not found")
     raw, sha256 = read_toml_digest(path, GainsError)
     unknown = sorted(set(raw) - set(SCHEMAS))
     if unknown:

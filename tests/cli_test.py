@@ -201,3 +201,34 @@ def test_pid_without_gains_says_which_file_it_looked_for(tmp_path, capsys):
                  "--out", out]) == 1
     assert capsys.readouterr().err.strip().endswith(f"; {gains} has no [pid] table")
     assert not (tmp_path / "run").exists()
+
+
+def test_the_default_gains_file_sits_beside_the_parameter_file_else_in_params(tmp_path, capsys):
+    """Without --gains a command reads <params stem>.gains.toml beside the parameter file, else the shipped
+    params/<model>.gains.toml (Table 2 for the paper's aircraft with a parameter file of the user's)."""
+    import json
+
+    import mrgear
+    from mrgear.sim.gains import default_gains_files
+
+    root = Path(__file__).resolve().parent.parent
+    shipped = root / "params" / "quarter_car.gains.toml"
+    mine = tmp_path / "stiff.toml"
+    mine.write_text((root / "params" / "quarter_car.toml").read_text())
+    assert default_gains_files("quarter_car", mine) == (tmp_path / "stiff.gains.toml", shipped)
+    assert default_gains_files("quarter_car", root / "params" / "quarter_car.toml") == (shipped,)
+    assert mrgear.load_model("quarter_car", params=mine).gains.source == str(shipped)  # the fallback
+    (tmp_path / "stiff.gains.toml").write_text(shipped.read_text())
+    assert mrgear.load_model("quarter_car", params=mine).gains.source == str(tmp_path / "stiff.gains.toml")
+    out = tmp_path / "run"
+    assert main(["simulate", "--model", "quarter_car", "--params", str(mine), "--controller", "pid",
+                 "--out", str(out)]) == 0
+    assert json.loads((out / "mrgear.json").read_text())["gains"] == str(tmp_path / "stiff.gains.toml")
+    # neither file: PID names both places it looked
+    lonely = tmp_path / "lonely.toml"
+    lonely.write_text((root / "params" / "quarter_car_liftoff.toml").read_text())
+    assert main(["simulate", "--model", "quarter_car_liftoff", "--params", str(lonely), "--controller", "pid",
+                 "--out", str(tmp_path / "none")]) == 1
+    assert capsys.readouterr().err.strip().endswith(
+        f"no --gains was given and neither {tmp_path / 'lonely.gains.toml'} nor "
+        f"{root / 'params' / 'quarter_car_liftoff.gains.toml'} exists")

@@ -150,7 +150,7 @@ def test_the_default_gains_file_is_read_once_and_keys_the_ledger(tmp_path, monke
     default = tmp_path / "aircraft10.gains.toml"
     text = gains_module.default_gains_file("aircraft10").read_text()
     default.write_text(text)
-    monkeypatch.setattr(gains_module, "default_gains_file", lambda model: default)
+    monkeypatch.setattr(gains_module, "default_gains_file", lambda model, params_source=None: default)
     real = sweep.run_chunk
     calls = []
 

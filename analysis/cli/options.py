@@ -109,8 +109,9 @@ def add_model_args(p: argparse.ArgumentParser, gains: bool = False, gains_writer
                    help="parameter TOML file (default: params/<model>.toml)")
     if gains:
         p.add_argument("--gains", type=Path, default=None, metavar="FILE",
-                       help=f"controller gains TOML file, as `{gains_writer}` writes it (default: params/<model>.gains.toml "
-                            "if it exists; the paper's Table 2 for aircraft10)")
+                       help=f"controller gains TOML file, as `{gains_writer}` writes it (default: <params file stem>.gains.toml "
+                            "beside the parameter file, else params/<model>.gains.toml, if either exists; the paper's "
+                            "Table 2 for aircraft10)")
 
 
 def add_output_args(p: argparse.ArgumentParser, quiet_help: str = "only warnings and errors on stderr") -> None:

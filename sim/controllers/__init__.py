@@ -93,8 +93,9 @@ def _pid_without_gains(model, gains):
         return pid.SPEC.build(model, None)
     except ControllerError as err:
         missing = gains.source.endswith(NO_GAINS_FILE)  # sim.gains: the default file, which does not exist
-        where = (f"no --gains was given and {gains.source.removesuffix(NO_GAINS_FILE)} does not exist" if missing
-                 else f"{gains.source} has no [pid] table")
+        files = gains.source.removesuffix(NO_GAINS_FILE).split(" or ")  # sim.gains.default_gains_files
+        looked = f"neither {' nor '.join(files)} exists" if len(files) > 1 else f"{files[0]} does not exist"
+        where = f"no --gains was given and {looked}" if missing else f"{gains.source} has no [pid] table"
         raise ControllerError(f"{err}; {where}") from None
 
 
