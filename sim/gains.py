@@ -50,6 +50,8 @@ class Gains:
     forces: tuple[str, ...]
     laws: dict[str, LawGains] = field(default_factory=dict)
     sha256: str = ""
+    #: read from no file: the default files looked for, none of which exists (sim.gains.default_gains_files)
+    looked: tuple[str, ...] = ()
 
     def get(self, law: str) -> LawGains | None:
         return self.laws.get(law)
@@ -132,8 +134,8 @@ def load_gains(path: str | Path | None, model, params_source: str | Path | None 
     if path is None:
         found = default_gains_file(model.name, params_source)
         if found is None:
-            looked = " or ".join(str(p) for p in default_gains_files(model.name, params_source))
-            return Gains(f"{looked}{NO_GAINS_FILE}", controlled_forces(model))
+            looked = tuple(str(p) for p in default_gains_files(model.name, params_source))
+            return Gains(f"{' or '.join(looked)}{NO_GAINS_FILE}", controlled_forces(model), looked=looked)
         path = found
     path = Path(path)
     source = str(path)

@@ -116,12 +116,10 @@ def test_a_users_file_in_a_result_directory_is_refused_and_kept(mine, capsys, ea
     (out / mine).parent.mkdir(exist_ok=True)
     (out / mine).write_text("my own notes")
     assert main([*HYSTERESIS, "--out", str(out)]) == 1
-    _one_error_line(capsys, "hysteresis", mine.split("/")[0], "not written by mrgear", "elsewhere first")
+    pronoun = "it" if mine == "NOTES.txt" else "them"  # one file, or a folder and the file in it
+    _one_error_line(capsys, "hysteresis", mine.split("/")[0], "not written by mrgear", f"move {pronoun} elsewhere first")
     assert (out / mine).read_text() == "my own notes"
     assert {k: v for k, v in _tree(out).items() if k != mine} == before and _beside(out) == []
-    if mine == "NOTES.txt":  # one file: "move it"
-        assert main([*HYSTERESIS, "--out", str(out)]) == 1
-        _one_error_line(capsys, "hysteresis", "NOTES.txt not written by mrgear", "move it elsewhere first")
 
 
 def test_a_result_directory_lists_its_files(earlier):

@@ -224,11 +224,17 @@ def test_the_default_gains_file_sits_beside_the_parameter_file_else_in_params(tm
     assert main(["simulate", "--model", "quarter_car", "--params", str(mine), "--controller", "pid",
                  "--out", str(out)]) == 0
     assert json.loads((out / "mrgear.json").read_text())["gains"] == str(tmp_path / "stiff.gains.toml")
-    # neither file: PID names both places it looked
-    lonely = tmp_path / "lonely.toml"
+    from mrgear.analysis.sweep import SweepSetup
+    from mrgear.sim.parameters import load_parameters
+
+    assert SweepSetup.of(load_parameters(mine, "quarter_car"), None, 1.0).gains.source == str(
+        tmp_path / "stiff.gains.toml")  # a sweep reads (and its ledger hashes) the same file
+    # neither file: PID names both places it looked (a folder's name may hold " or ")
+    (tmp_path / "cats or dogs").mkdir()
+    lonely = tmp_path / "cats or dogs" / "lonely.toml"
     lonely.write_text((root / "params" / "quarter_car_liftoff.toml").read_text())
     assert main(["simulate", "--model", "quarter_car_liftoff", "--params", str(lonely), "--controller", "pid",
                  "--out", str(tmp_path / "none")]) == 1
     assert capsys.readouterr().err.strip().endswith(
-        f"no --gains was given and neither {tmp_path / 'lonely.gains.toml'} nor "
+        f"no --gains was given and neither {lonely.with_name('lonely.gains.toml')} nor "
         f"{root / 'params' / 'quarter_car_liftoff.gains.toml'} exists")

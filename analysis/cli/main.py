@@ -214,7 +214,8 @@ def main(argv: list[str] | None = None) -> int:
 #: The process's cyclic-garbage collection while a command runs: a first generation of 50,000 objects
 #: (Python's default is 700).  Importing numba and loading its cached functions leaves some 120,000
 #: objects that live as long as the process, and the collector's passes over them were 7 % of a warm
-#: `mrgear simulate` (py-spy).  Cycles are still collected, in larger batches.
+#: `mrgear simulate` (py-spy).  Cycles are still collected, in larger batches: a 30 x 50 `mrgear tune`
+#: peaks at the same memory (261.5 against 260.9 MB with the default).
 COMMAND_GC_THRESHOLD = (50_000, 10, 10)
 
 

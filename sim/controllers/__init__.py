@@ -21,7 +21,6 @@ from .fuzzy import FuzzyController
 from .groundhook import Groundhook
 from .hybrid import Hybrid
 from .lqr import LQRClipped, design_lqr
-from .schema import NO_GAINS_FILE
 from .pid import PIDHeaviside
 from .schema import LawGains, LawSchema
 from .skyhook import SkyhookContinuous, SkyhookOnOff
@@ -92,10 +91,13 @@ def _pid_without_gains(model, gains):
     try:
         return pid.SPEC.build(model, None)
     except ControllerError as err:
-        missing = gains.source.endswith(NO_GAINS_FILE)  # sim.gains: the default file, which does not exist
-        files = gains.source.removesuffix(NO_GAINS_FILE).split(" or ")  # sim.gains.default_gains_files
-        looked = f"neither {' nor '.join(files)} exists" if len(files) > 1 else f"{files[0]} does not exist"
-        where = f"no --gains was given and {looked}" if missing else f"{gains.source} has no [pid] table"
+        files = gains.looked  # read from no file: the default files it looked for
+        if not files:
+            where = f"{gains.source} has no [pid] table"
+        elif len(files) == 1:
+            where = f"no --gains was given and {files[0]} does not exist"
+        else:
+            where = f"no --gains was given and neither {' nor '.join(files)} exists"
         raise ControllerError(f"{err}; {where}") from None
 
 

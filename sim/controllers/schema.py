@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-#: What the gains of no file (the default file does not exist) add to that file's name in their ``source``.
+#: What the gains of no file (no default file exists) add, in their ``source``, to the files looked for.
 NO_GAINS_FILE = " (none)"
 
 
