@@ -223,6 +223,7 @@ def machine() -> str:
         pass
     return f"{name}, {os.cpu_count()} cores, Python {platform.python_version()}"
 
+
 def measure(params: ModelParameters, batch_runs: int = 200, repeats: int = 20, skip_reference: bool = False,
             tune: bool = False, drop_model: str | None = "droprig_mr", first: bool = True,
             scenario_file: Path | None = None, description: str | Path | None = None,

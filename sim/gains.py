@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from .controllers import SCHEMAS, controlled_forces
-from .controllers.schema import NO_GAINS_FILE, LawGains, LawSchema
+from .controllers.schema import LawGains, LawSchema
 from .errors import MrgearError
 from .parameters import PARAMS_DIR
 from .tomlfile import read_toml_digest
@@ -135,7 +135,7 @@ def load_gains(path: str | Path | None, model, params_source: str | Path | None 
         found = default_gains_file(model.name, params_source)
         if found is None:
             looked = tuple(str(p) for p in default_gains_files(model.name, params_source))
-            return Gains(f"{' or '.join(looked)}{NO_GAINS_FILE}", controlled_forces(model), looked=looked)
+            return Gains(f"{' or '.join(looked)} (none)", controlled_forces(model), looked=looked)
         path = found
     path = Path(path)
     source = str(path)

@@ -16,9 +16,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-#: What the gains of no file (no default file exists) add, in their ``source``, to the files looked for.
-NO_GAINS_FILE = " (none)"
-
 
 @dataclass(frozen=True)
 class LawSchema:
