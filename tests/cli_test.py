@@ -102,26 +102,28 @@ def test_quiet_and_verbose_together_is_a_malformed_option(capsys):
         "mrgear modal: error: argument --verbose: not allowed with argument --quiet (see mrgear modal --help)"]
 
 
-def test_every_command_takes_quiet_and_verbose():
+def _commands() -> dict:
+    """Every `mrgear` command's name and its parser."""
+    import argparse
+
     from mrgear.analysis.cli import build_parser
 
-    parser = build_parser()
-    sub = next(a for a in parser._actions if isinstance(a, __import__("argparse")._SubParsersAction))
-    for name, command in sub.choices.items():
+    return next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction)).choices
+
+
+def test_every_command_takes_quiet_and_verbose():
+    for name, command in _commands().items():
         assert {"--quiet", "--verbose"} <= set(command._option_string_actions), name
 
 
 def test_help_of_mrgear_and_of_every_command_prints_and_exits_0(capsys):
     """`mrgear --help` (a newcomer's first command, and where every usage error points) and each command's
     --help: argparse %-formats every help text, so a bare "%" in one had made `mrgear --help` a traceback."""
-    from mrgear.analysis.cli import build_parser
-
     with pytest.raises(SystemExit) as stop:
         main(["--help"])
     assert stop.value.code == 0
     listing = capsys.readouterr().out
-    sub = next(a for a in build_parser()._actions if isinstance(a, __import__("argparse")._SubParsersAction))
-    for name in sub.choices:
+    for name in _commands():
         assert name in listing, name
         with pytest.raises(SystemExit) as stop:
             main([name, "--help"])
